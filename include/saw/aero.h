@@ -1,0 +1,105 @@
+/*
+ * saw/aero.h -- the nonlinear static aeroelastic solver of the swept semi-wing (paper eqs.
+ * (2)-(3), DESIGN.md §5): beam stiffness + panel-method section loads by simple sweep
+ * theory, Newton with the analytic tangent (or the paper's fixed-point iteration), and
+ * sensitivities from the converged tangent.
+ *
+ * Life cycle (SUNDIALS style):
+ *   saw_aero_model_create(&model, &wing, &err);          shared, read-only afterwards
+ *   saw_aero_model_prepare(model, n, tef_deg, lef_deg);  factor flapped sections up front
+ *   saw_aero_solver_create(&ws, model, &err);            one workspace per thread
+ *   saw_aero_solve(ws, &point, d0, &result, &err);       many times; allocates nothing for
+ *                                                        prepared (tef, lef) pairs
+ *   saw_aero_solver_free(ws); saw_aero_model_free(model);
+ *
+ * Semi-wing = the right wing. Outputs (DESIGN.md §2): lift_N is the semi-wing's total
+ * upward aerodynamic force; M_Nm its moment about the body x axis through the root,
+ * positive for upward lift (M = sum lift_i * y_i); pitch_Nm the moment about the body y
+ * axis through the root EA point, + nose up.
+ */
+#ifndef SAW_AERO_H
+#define SAW_AERO_H
+
+#include "saw/config.h"
+#include "saw/error.h"
+
+typedef struct saw_aero_model saw_aero_model;   /* wing, beam, sections: shared read-only */
+typedef struct saw_aero_solver saw_aero_solver; /* per-thread workspace */
+
+enum {
+    SAW_AERO_CONVERGED = 0,
+    SAW_AERO_NOT_CONVERGED = 1, /* hit max_iter */
+    SAW_AERO_DIVERGED = 2,      /* tangent not positive definite: past static divergence */
+    SAW_AERO_STALLED = 3        /* some section's |Cl| > cl_max */
+};
+const char *saw_aero_status_name(int status); /* "converged", "not converged", ... */
+
+typedef struct saw_aero_point {
+    double tef_deg;    /* [deg] TE surface deflection, > 0 trailing edge down */
+    double lef_deg;    /* [deg] LE surface deflection, > 0 leading edge down */
+    double alpha_deg;  /* [deg] rigid (root) streamwise angle of attack */
+    double speed_m_s;  /* [m/s] airspeed V */
+    double p_rad_s;    /* [rad/s] roll rate (+ right wing down): adds +p y / V on this wing */
+    double wg_m_s;     /* [m/s] vertical gust (+ up, i.e. increases alpha): adds wg / V */
+} saw_aero_point;
+
+typedef struct saw_aero_result {
+    int status;          /* SAW_AERO_* */
+    int iterations;      /* Newton / fixed-point iterations done */
+    double residual;     /* [-] final relative residual |K d - F| / |F| */
+    double lift_N;       /* [N] semi-wing lift */
+    double M_Nm;         /* [N m] semi-wing rolling moment about body x at the root */
+    double pitch_Nm;     /* [N m] semi-wing pitching moment, + nose up */
+    double tip_w_m;      /* [m] tip deflection, + up */
+    double tip_twist_deg;/* [deg] tip streamwise twist theta cos(L) - w' sin(L) */
+    /* sensitivities (per radian of the input) from the converged tangent */
+    double dlift_dtef, dM_dtef;   /* [N/rad], [N m/rad] */
+    double dlift_dlef, dM_dlef;   /* [N/rad], [N m/rad] */
+    double dlift_dp, dM_dp;       /* [N s/rad], [N m s/rad] */
+    double dlift_dalpha, dM_dalpha; /* [N/rad], [N m/rad] */
+} saw_aero_result;
+
+/* Per-station detail for `saw-gen solve --stations`. */
+typedef struct saw_aero_station {
+    double s_m;       /* [m] station (beam mid-point) along the EA */
+    double y_m;       /* [m] spanwise position */
+    double w_m;       /* [m] deflection */
+    double theta_deg; /* [deg] twist about the EA */
+    double alpha_n_deg; /* [deg] normal angle of attack */
+    double cl;        /* [-] section lift coefficient (normal) */
+    double lift_N_m;  /* [N/m] lift per unit EA length */
+} saw_aero_station;
+
+int saw_aero_model_create(saw_aero_model **out, const saw_wing *wing, saw_error *err);
+void saw_aero_model_free(saw_aero_model *m);
+const saw_wing *saw_aero_model_wing(const saw_aero_model *m);
+int saw_aero_model_ndof(const saw_aero_model *m);
+/* Factor the sections needed for these (tef, lef) pairs (and their sensitivity partners)
+ * so that solvers share them read-only. Call outside parallel regions. */
+int saw_aero_model_prepare(saw_aero_model *m, int n, const double *tef_deg,
+                           const double *lef_deg, saw_error *err);
+
+int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_error *err);
+void saw_aero_solver_free(saw_aero_solver *s);
+
+/* Solve one point. d0 (length ndof, may be NULL) is a warm start. Non-convergence,
+ * divergence and stall are reported in res->status with SAW_OK returned; a negative
+ * return is a real error (bad point, allocation). */
+int saw_aero_solve(saw_aero_solver *s, const saw_aero_point *pt, const double *d0,
+                   saw_aero_result *res, saw_error *err);
+/* The last solve's displacement vector (ndof) and stations (n_sections entries). */
+const double *saw_aero_solver_state(const saw_aero_solver *s);
+int saw_aero_solver_stations(const saw_aero_solver *s, saw_aero_station *st);
+
+/* Characteristic speeds at a rigid alpha (DESIGN.md §5). A speed that does not exist below
+ * wing->v_max_m_s is reported as NaN. Each to 0.01 m/s. */
+typedef struct saw_aero_speeds {
+    double divergence_m_s;   /* tangent singular */
+    double te_reversal_m_s;  /* dM/d(tef) = 0 under antisymmetric deflection */
+    double le_reversal_m_s;  /* dM/d(lef) = 0 */
+    double critical_m_s;     /* semi-wing lift independent of tef (paper Fig. 3) */
+} saw_aero_speeds;
+int saw_aero_speeds_find(saw_aero_solver *s, double alpha_deg, saw_aero_speeds *out,
+                         saw_error *err);
+
+#endif

@@ -1,0 +1,68 @@
+/*
+ * saw/beam.h -- the composite wing box as root-clamped, bending-torsion coupled beams
+ * along the elastic axis (paper eq. (1), DESIGN.md §3).
+ *
+ * Constitutive law per beam: M = EI w'' + K theta',  T = K w'' + GJ theta'.
+ * The element stiffness is the exact static stiffness of a uniform coupled beam (the
+ * dynamic stiffness matrix at omega = 0): w cubic, theta quadratic inside the element.
+ *
+ * DOF numbering: nodes 0..n (node 0 = root, clamped and removed). Free node i = 1..n owns
+ * dofs 3(i-1)+0 = w [m] (deflection, + up), 3(i-1)+1 = w' [rad] (slope dw/ds),
+ * 3(i-1)+2 = theta [rad] (twist about the EA, + nose up). ndof = 3 n.
+ * Matrices are dense, column-major, ndof x ndof, leading dimension ndof:
+ *   A[i + j*ndof].
+ */
+#ifndef SAW_BEAM_H
+#define SAW_BEAM_H
+
+#include "saw/error.h"
+
+/* Passive description of the beams; arrays of length n_el (index 0 = root beam). */
+typedef struct saw_beam_props {
+    int n_el;              /* number of beams */
+    const double *L;       /* [m] element lengths along the EA */
+    const double *EI;      /* [N m^2] */
+    const double *GJ;      /* [N m^2] */
+    const double *K;       /* [N m^2] coupling, K^2 < EI GJ */
+    const double *m;       /* [kg/m] */
+    const double *Ip;      /* [kg m] polar mass moment of inertia per length about the EA */
+    const double *x_alpha; /* [m] mass axis aft of the EA */
+} saw_beam_props;
+
+typedef struct saw_beam saw_beam; /* opaque: assembled K, M, Cholesky factor of K */
+
+/* Assemble stiffness and mass, factor K (Cholesky, LAPACKE_dpotrf). Validates the props
+ * (lengths > 0, EI, GJ, m, Ip > 0, K^2 < EI GJ, finite). */
+int saw_beam_create(saw_beam **out, const saw_beam_props *p, saw_error *err);
+void saw_beam_free(saw_beam *b); /* NULL-safe */
+
+int saw_beam_ndof(const saw_beam *b);
+int saw_beam_nel(const saw_beam *b);
+/* [m] arc-length positions of nodes 0..n along the EA (array of n+1). */
+const double *saw_beam_node_s(const saw_beam *b);
+const double *saw_beam_stiffness(const saw_beam *b); /* assembled K, ndof x ndof */
+const double *saw_beam_mass(const saw_beam *b);      /* consistent mass, ndof x ndof */
+
+/* 6x6 exact element stiffness (column-major) for dofs (w1, w1', th1, w2, w2', th2). */
+void saw_beam_element_stiffness(double L, double EI, double GJ, double K, double ke[36]);
+/* 6x6 consistent element mass (column-major), same dofs: Hermite cubic w, linear theta,
+ * with the m x_alpha bending-torsion inertia coupling. Sign: theta + nose up, mass axis aft
+ * of the EA by x_alpha, w + up. */
+void saw_beam_element_mass(double L, double m, double Ip, double x_alpha, double me[36]);
+
+/* Solve K x = rhs for nrhs right-hand sides (in place, column-major ndof x nrhs) with the
+ * stored factor. */
+int saw_beam_solve(const saw_beam *b, double *rhs, int nrhs, saw_error *err);
+
+/* Add to F (length ndof) the consistent nodal loads of element e (0-based) carrying a
+ * uniform distributed force q [N/m] (+ up) and a uniform distributed torque t [N m/m]
+ * (+ nose up) along its length. */
+void saw_beam_add_uniform_load(const saw_beam *b, int e, double q_N_m, double t_Nm_m,
+                               double *F);
+
+/* Natural frequencies and mass-normalised mode shapes (LAPACKE_dsygvd, K phi = w^2 M phi).
+ * freq_hz[count] ascending; shapes (ndof x count, column-major) may be NULL. */
+int saw_beam_modes(const saw_beam *b, int count, double *freq_hz, double *shapes,
+                   saw_error *err);
+
+#endif

@@ -1,0 +1,32 @@
+/*
+ * saw/cli.h -- small helpers shared by the saw-gen and saw-sim commands: strict number
+ * parsing that names the flag, a terminal progress bar, and atomic output files.
+ */
+#ifndef SAW_CLI_H
+#define SAW_CLI_H
+
+#include <stdio.h>
+
+#include "saw/error.h"
+
+/* Parse a finite double / int from s; on failure "flag: expected a number, got 's'". */
+int saw_cli_double(const char *flag, const char *s, double *out, saw_error *err);
+int saw_cli_int(const char *flag, const char *s, int *out, saw_error *err);
+
+/* Atomic output: open "<path>.tmp.<pid>" in the target's folder; commit flushes, fsyncs,
+ * closes and renames it onto path; abort closes and removes it. */
+typedef struct saw_cli_out {
+    FILE *fp;
+    char path[1024];
+    char tmp[1100];
+} saw_cli_out;
+int saw_cli_out_open(saw_cli_out *o, const char *path, saw_error *err);
+int saw_cli_out_commit(saw_cli_out *o, saw_error *err);
+void saw_cli_out_abort(saw_cli_out *o);
+
+/* Progress bar on stderr when it is a terminal and !quiet: points done, rate, time left.
+ * t0 from saw_cli_now(). */
+double saw_cli_now(void); /* [s] monotonic clock */
+void saw_cli_progress(long done, long total, double t0, int quiet);
+
+#endif

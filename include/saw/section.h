@@ -1,0 +1,86 @@
+/*
+ * saw/section.h -- 2-D section aerodynamics: airfoil geometry (NACA 4/5-digit, Selig .dat),
+ * re-panelling, seamless ('smooth') or 'hinged' LE/TE control surfaces, and an inviscid
+ * linear-vorticity panel method with the Kutta condition (DESIGN.md §4).
+ *
+ * All coefficients are per unit chord, chord = 1, x from the LE (0) to the TE (1).
+ * Cl > 0 up; Cm > 0 nose up; alpha > 0 nose up; TE deflection > 0 trailing edge down;
+ * LE deflection > 0 leading edge down.
+ *
+ * For a fixed geometry the vorticity is linear in the freestream direction:
+ * gamma(alpha) = cos(alpha) gamma_0 + sin(alpha) gamma_90, so a section object keeps the two
+ * unit solutions and evaluates Cl, Cm (and their alpha-derivatives) at any alpha by
+ * superposition, without refactoring. A saw_section is immutable after creation and may be
+ * shared read-only by threads.
+ */
+#ifndef SAW_SECTION_H
+#define SAW_SECTION_H
+
+#include "saw/error.h"
+
+/* Closed contour nodes, upper TE -> LE -> lower TE (Selig order), chord-normalised. */
+typedef struct saw_airfoil {
+    int n;      /* number of nodes */
+    double *x;  /* [-] x/c */
+    double *y;  /* [-] y/c */
+    char name[128];
+} saw_airfoil;
+
+/* Build an airfoil from a spec: "NACA0012", "NACA2412", "NACA23012" (add "-blunt" for the
+ * standard open trailing edge; default sharp, closed) or a Selig .dat file path.
+ * A malformed file is refused with "file:line: reason". */
+int saw_airfoil_load(saw_airfoil *af, const char *spec, saw_error *err);
+void saw_airfoil_free(saw_airfoil *af);
+
+/* Re-panel to n_nodes nodes clustered at LE and TE along a spline through the given points
+ * (n_nodes == 0: copy the points untouched). out is allocated. */
+int saw_airfoil_repanel(const saw_airfoil *in, int n_nodes, saw_airfoil *out, saw_error *err);
+
+enum { SAW_SECTION_SMOOTH = 0, SAW_SECTION_HINGED = 1 }; /* equal to SAW_SHAPE_* */
+
+typedef struct saw_section_options {
+    int panels;          /* nodes after re-panelling (default 160; 0 keeps file points) */
+    double tef_deg;      /* [deg] TE surface deflection, > 0 trailing edge down */
+    double lef_deg;      /* [deg] LE surface deflection, > 0 leading edge down */
+    double te_hinge_xc;  /* [-] TE hinge, chord fraction (default 0.75) */
+    double le_hinge_xc;  /* [-] LE hinge, chord fraction (default 0.15) */
+    int te_shape;        /* SAW_SECTION_SMOOTH (default) or SAW_SECTION_HINGED */
+    int le_shape;        /* idem */
+} saw_section_options;
+
+void saw_section_options_default(saw_section_options *o);
+
+typedef struct saw_section saw_section; /* opaque, immutable after create */
+
+/* Re-panel base (unless panels == 0), deflect the surfaces, factor the panel system
+ * (LAPACKE_dgetrf) and keep the two unit solutions. base is not retained. */
+int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_section_options *o,
+                       saw_error *err);
+void saw_section_free(saw_section *s); /* NULL-safe */
+
+/* Coefficients at one angle, all from the cached unit solutions. */
+typedef struct saw_section_coef {
+    double cl;        /* [-] lift coefficient */
+    double cl_a;      /* [1/rad] dCl/dalpha at this alpha */
+    double cm_c4;     /* [-] pitching moment about x = 0.25, + nose up */
+    double cm_ref;    /* [-] pitching moment about x = xref */
+    double cm_ref_a;  /* [1/rad] d cm_ref / d alpha */
+} saw_section_coef;
+
+/* Evaluate at alpha [rad] with moments also about x_ref (chord fraction). Thread-safe. */
+void saw_section_eval(const saw_section *s, double alpha_rad, double xref_c,
+                      saw_section_coef *out);
+
+/* Aerodynamic centre (chord fraction) from the unit solutions: the point about which
+ * dCm/dalpha = 0 at alpha = 0. */
+double saw_section_ac(const saw_section *s);
+
+/* Geometry and surface pressure access (for --cp and tests). */
+int saw_section_npanels(const saw_section *s);
+/* Panel midpoints and Cp at alpha; arrays of npanels. Any pointer may be NULL. */
+void saw_section_cp(const saw_section *s, double alpha_rad, double *xm, double *ym, double *cp);
+/* The deflected nodes (npanels + 1 of them). */
+const double *saw_section_x(const saw_section *s);
+const double *saw_section_y(const saw_section *s);
+
+#endif

@@ -1,0 +1,110 @@
+/*
+ * saw/table.h -- the aeroelastic table: HDF5 schema (shared with the generator's writer),
+ * the validating loader, and fast multilinear interpolation over TEF x LEF x alpha x V
+ * (DESIGN.md §6-§7).
+ *
+ * File layout (schema version SAW_TABLE_SCHEMA_VERSION): root group holds
+ *  - axes tef_deg, lef_deg, alpha_deg, speed_m_s: 1-D double datasets, HDF5 dimension
+ *    scales (H5DSset_scale) with a `units` attribute;
+ *  - one 4-D dataset per output, dims [tef][lef][alpha][speed] (C order, speed fastest),
+ *    each with `units` and `description`, the 4 scales attached; double except
+ *    `iterations` and `status` (int32);
+ *  - root attributes: schema_version (int), generator_version, config_text, config_sha256,
+ *    solver_tol, solver_max_iter, grid_tef_deg / grid_lef_deg / grid_alpha_deg /
+ *    grid_speed_m_s (axis specs), created_utc, threads, wall_time_s, and the aircraft
+ *    constants S_m2, b_m, Ixx_kgm2, rho_kg_m3, mass_kg used for the derived columns.
+ *
+ * In memory every output of one grid node is stored contiguously:
+ *   node(it, il, ia, iv) = ((it*n_lef + il)*n_alpha + ia)*n_speed + iv
+ *   value(node, k)       = data[node*SAW_TABLE_NOUT + k]
+ * so one fetch of the 16 corners of a cell serves all outputs. A loaded table is immutable
+ * and shared by all threads; the per-query state lives in a caller-owned cursor.
+ */
+#ifndef SAW_TABLE_H
+#define SAW_TABLE_H
+
+#include <stdint.h>
+
+#include "saw/error.h"
+
+#define SAW_TABLE_SCHEMA_VERSION 1
+
+/* Interpolated outputs, in node-record order. */
+enum {
+    SAW_T_LIFT = 0,      /* lift            [N]        semi-wing lift */
+    SAW_T_M,             /* rolling_moment  [N m]      semi-wing M about body x at root */
+    SAW_T_PITCH,         /* pitching_moment [N m]      + nose up */
+    SAW_T_TIP_W,         /* tip_deflection  [m]        + up */
+    SAW_T_TIP_TWIST,     /* tip_twist       [deg]      streamwise, + nose up */
+    SAW_T_DM_DTEF,       /* dM_dtef         [N m/rad] */
+    SAW_T_DM_DLEF,       /* dM_dlef         [N m/rad] */
+    SAW_T_DM_DP,         /* dM_dp           [N m s/rad] */
+    SAW_T_DLIFT_DALPHA,  /* dlift_dalpha    [N/rad] */
+    SAW_T_DM_DALPHA,     /* dM_dalpha       [N m/rad] */
+    SAW_T_DLIFT_DTEF,    /* dlift_dtef      [N/rad] */
+    SAW_T_DLIFT_DLEF,    /* dlift_dlef      [N/rad] */
+    SAW_T_L_DTEF,        /* L_dtef          [1/s^2]   Table I, antisymmetric TE */
+    SAW_T_L_DLEF,        /* L_dlef          [1/s^2]   Table I, antisymmetric LE */
+    SAW_T_L_P,           /* L_p             [1/s]     Table I roll damping */
+    SAW_T_CL_DTEF,       /* Cl_dtef         [1/rad] */
+    SAW_T_CL_DLEF,       /* Cl_dlef         [1/rad] */
+    SAW_T_CL_P,          /* Cl_p            [1/rad]   per p b / (2V) */
+    SAW_TABLE_NOUT
+};
+
+/* Static description of each output column: dataset name, units, description. */
+typedef struct saw_table_column {
+    const char *name;
+    const char *units;
+    const char *description;
+} saw_table_column;
+const saw_table_column *saw_table_columns(void); /* array of SAW_TABLE_NOUT */
+
+/* Axes in the fixed order of the datasets' dimensions. */
+enum { SAW_AX_TEF = 0, SAW_AX_LEF, SAW_AX_ALPHA, SAW_AX_SPEED, SAW_TABLE_NAXES };
+extern const char *const saw_table_axis_names[SAW_TABLE_NAXES]; /* "tef_deg", ... */
+
+typedef struct saw_table saw_table; /* opaque, immutable after load */
+
+typedef struct saw_table_load_options {
+    const char *config_sha256; /* if non-NULL: refuse a table whose hash differs (stale) */
+} saw_table_load_options;
+
+/* Load and validate. Refuses missing, truncated, corrupt, foreign or stale files with the
+ * path and the reason. */
+int saw_table_load(saw_table **out, const char *path, const saw_table_load_options *o,
+                   saw_error *err);
+void saw_table_free(saw_table *t);
+
+int saw_table_axis_len(const saw_table *t, int axis);
+const double *saw_table_axis(const saw_table *t, int axis);
+const double *saw_table_data(const saw_table *t);   /* node-major, SAW_TABLE_NOUT per node */
+const int32_t *saw_table_status(const saw_table *t); /* per node, SAW_AERO_* codes */
+const int32_t *saw_table_iterations(const saw_table *t);
+/* Root string attribute (config_text, config_sha256, generator_version, ...) or NULL. */
+const char *saw_table_attr(const saw_table *t, const char *name);
+/* Root numeric attribute (S_m2, b_m, Ixx_kgm2, rho_kg_m3, mass_kg, ...); NaN if absent. */
+double saw_table_attr_num(const saw_table *t, const char *name);
+
+/* Caller-owned interpolation cursor: remembered cell per axis plus counters. */
+typedef struct saw_table_cursor {
+    int cell[SAW_TABLE_NAXES];       /* last lower breakpoint index per axis */
+    int refuse;                      /* 0: clamp out-of-range queries and count; 1: refuse */
+    uint64_t clamped[SAW_TABLE_NAXES]; /* how many queries were clamped on each axis */
+    uint64_t bad_cells;              /* queries touching a non-converged corner */
+    uint64_t queries;
+} saw_table_cursor;
+
+void saw_table_cursor_init(saw_table_cursor *c, int refuse);
+
+/* Flags returned by saw_table_interp (>= 0) */
+#define SAW_TABLE_CLAMPED(axis) (1 << (axis)) /* query was clamped on that axis */
+#define SAW_TABLE_BADCELL (1 << 8)            /* some corner not converged: out is NaN */
+
+/* Multilinear interpolation of all outputs at x = {tef_deg, lef_deg, alpha_deg, speed}.
+ * Returns flags >= 0, or SAW_E_DOMAIN if refusing and x is outside the grid (or NaN).
+ * Never allocates; thread-safe for distinct cursors. */
+int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
+                     double out[SAW_TABLE_NOUT]);
+
+#endif

@@ -1,0 +1,112 @@
+/*
+ * cli.c -- helpers shared by the programs (see saw/cli.h).
+ */
+#include "saw/cli.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+int saw_cli_double(const char *flag, const char *s, double *out, saw_error *err)
+{
+    char *end = NULL;
+    if (!s || !*s)
+        return saw_error_set(err, SAW_E_INVAL, "%s: expected a number, got nothing", flag);
+    errno = 0;
+    double v = strtod(s, &end);
+    while (end && (*end == ' ' || *end == '\t'))
+        end++;
+    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
+        return saw_error_set(err, SAW_E_INVAL, "%s: expected a finite number, got '%s'", flag, s);
+    *out = v;
+    return SAW_OK;
+}
+
+int saw_cli_int(const char *flag, const char *s, int *out, saw_error *err)
+{
+    char *end = NULL;
+    if (!s || !*s)
+        return saw_error_set(err, SAW_E_INVAL, "%s: expected an integer, got nothing", flag);
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end != '\0' || errno == ERANGE || v < INT_MIN || v > INT_MAX)
+        return saw_error_set(err, SAW_E_INVAL, "%s: expected an integer, got '%s'", flag, s);
+    *out = (int)v;
+    return SAW_OK;
+}
+
+int saw_cli_out_open(saw_cli_out *o, const char *path, saw_error *err)
+{
+    memset(o, 0, sizeof *o);
+    if (strlen(path) >= sizeof o->path)
+        return saw_error_set(err, SAW_E_INVAL, "%s: path too long", path);
+    strcpy(o->path, path);
+    snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", path, (long)getpid());
+    o->fp = fopen(o->tmp, "w");
+    if (!o->fp)
+        return saw_error_set(err, SAW_E_IO, "%s: cannot create: %s", o->tmp, strerror(errno));
+    return SAW_OK;
+}
+
+int saw_cli_out_commit(saw_cli_out *o, saw_error *err)
+{
+    int bad = ferror(o->fp);
+    if (fflush(o->fp) != 0)
+        bad = 1;
+    if (!bad && fsync(fileno(o->fp)) != 0)
+        bad = 1;
+    int saved = errno;
+    if (fclose(o->fp) != 0)
+        bad = 1, saved = errno;
+    o->fp = NULL;
+    if (bad) {
+        remove(o->tmp);
+        return saw_error_set(err, SAW_E_IO, "%s: write failed: %s", o->path, strerror(saved));
+    }
+    if (rename(o->tmp, o->path) != 0) {
+        saved = errno;
+        remove(o->tmp);
+        return saw_error_set(err, SAW_E_IO, "%s: cannot rename into place: %s", o->path,
+                             strerror(saved));
+    }
+    return SAW_OK;
+}
+
+void saw_cli_out_abort(saw_cli_out *o)
+{
+    if (o->fp) {
+        fclose(o->fp);
+        o->fp = NULL;
+    }
+    if (o->tmp[0])
+        remove(o->tmp);
+}
+
+double saw_cli_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void saw_cli_progress(long done, long total, double t0, int quiet)
+{
+    if (quiet || !isatty(STDERR_FILENO) || total <= 0)
+        return;
+    double el = saw_cli_now() - t0;
+    double rate = el > 0 ? (double)done / el : 0.0;
+    double left = rate > 0 ? (double)(total - done) / rate : 0.0;
+    int width = 30, fill = (int)((double)width * (double)done / (double)total);
+    char bar[64];
+    for (int i = 0; i < width; i++)
+        bar[i] = i < fill ? '#' : '.';
+    bar[width] = '\0';
+    fprintf(stderr, "\r[%s] %ld/%ld  %.0f/s  %.0f s left ", bar, done, total, rate, left);
+    if (done >= total)
+        fputc('\n', stderr);
+    fflush(stderr);
+}
