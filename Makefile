@@ -29,7 +29,9 @@ PKG_LIBS   := $(shell pkg-config --libs hdf5 lapacke inih nettle) -lhdf5_hl -lla
 HDF5_LIBDIR := $(patsubst -L%,%,$(filter -L%,$(shell pkg-config --libs-only-L hdf5)))
 CRIT_LIBS  := $(shell pkg-config --libs criterion)
 
-CFLAGS  += $(CSTD) $(WARN) $(OPT) $(SAN) -fopenmp -Iinclude $(PKG_CFLAGS) -MMD -MP
+SAW_VERSION := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
+
+CFLAGS  += -DSAW_VERSION=\"$(SAW_VERSION)\" $(CSTD) $(WARN) $(OPT) $(SAN) -fopenmp -Iinclude $(PKG_CFLAGS) -MMD -MP
 LDFLAGS += $(SAN) -fopenmp $(addprefix -L,$(HDF5_LIBDIR))
 LDLIBS  += $(PKG_LIBS) -lm
 
