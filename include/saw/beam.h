@@ -65,4 +65,20 @@ void saw_beam_add_uniform_load(const saw_beam *b, int e, double q_N_m, double t_
 int saw_beam_modes(const saw_beam *b, int count, double *freq_hz, double *shapes,
                    saw_error *err);
 
+/* Added by the beam module (declarations only appended below this line). */
+
+struct saw_wing; /* include/saw/config.h */
+
+/* Build the beams of a parsed config: w->n_sections beams of equal length
+ * saw_config_section_length(w) along the EA with the per-section arrays w->EI, w->GJ, w->K,
+ * w->m, w->Ip, w->x_alpha (index 0 = root). Same validation and errors as saw_beam_create,
+ * messages prefixed with the config's path. */
+int saw_beam_create_from_wing(saw_beam **out, const struct saw_wing *w, saw_error *err);
+
+/* Split the kinetic-energy quadratic form phi^T M phi of a shape phi (length ndof) into
+ * split[0] = bending part (w, w' dofs), split[1] = torsion part (theta dofs) and
+ * split[2] = their inertial coupling (2 phi_w^T M_wtheta phi_theta); the three sum to
+ * phi^T M phi (= 1 for a mass-normalised mode). */
+void saw_beam_kinetic_split(const saw_beam *b, const double *phi, double split[3]);
+
 #endif
