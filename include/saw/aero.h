@@ -102,4 +102,21 @@ typedef struct saw_aero_speeds {
 int saw_aero_speeds_find(saw_aero_solver *s, double alpha_deg, saw_aero_speeds *out,
                          saw_error *err);
 
+/* Added by the aero module (declarations only appended below this line). */
+
+/* Relative residual after each evaluation of the last solve (count returned; *rel points
+ * into the workspace, valid until the next solve). Used to assert Newton's order. */
+int saw_aero_solver_history(const saw_aero_solver *s, const double **rel);
+
+/* Cost split of solves, accumulated while enabled (for tests/bench_aero.c). */
+typedef struct saw_aero_timing {
+    double section_s;   /* [s] saw_section_eval calls inside load evaluations */
+    double assembly_s;  /* [s] rest of the load/tangent evaluations */
+    double factor_s;    /* [s] LU factorizations and solves (Cholesky solves for fixed point) */
+    long n_eval;        /* load evaluations */
+    long n_factor;      /* LU factorizations */
+} saw_aero_timing;
+void saw_aero_solver_set_timing(saw_aero_solver *s, int on); /* resets the counters */
+void saw_aero_solver_get_timing(const saw_aero_solver *s, saw_aero_timing *t);
+
 #endif

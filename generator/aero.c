@@ -1,0 +1,1030 @@
+/*
+ * aero.c -- the nonlinear static aeroelastic solver of the swept semi-wing (paper eqs.
+ * (2)-(3), DESIGN.md §5); the formulation is written out in docs/aeroelastic.md.
+ *
+ * Loads, per beam e (station = the beam's mid-point, s_e along the EA, arm y_e = s_e cos L,
+ * undeformed):
+ *   w'_e  = 1.5 (w2 - w1)/l - (w1' + w2')/4                  Hermite slope at the middle
+ *   th_e  = (th1 + th2)/2 + (K/GJ) [(w1' + w2')/2 - w'_e]     exact element twist (bubble)
+ *   phi_e = atan(w'_e),  cphi_e = cos(phi_e) = 1/sqrt(1 + w'_e^2)   local dihedral
+ *   alpha_n = cphi (alpha + p y/V + wg/V)/cos L + th - w' tan L       simple sweep theory
+ *   N = q_n c_n Cl(alpha_n),  t = q_n c_n^2 Cm_ea(alpha_n),  q_n = q cos^2 L, c_n = c cos L
+ * N acts normal to the deformed EA (a follower force: the section tilts with the local
+ * slope), so the beam's transverse load is N and its vertical component N cphi (paper
+ * eq. (3)'s geometric nonlinearity); the vertical inflow (rigid angle, roll rate, gust) is
+ * projected on the normal of the tilted section, hence the cphi in alpha_n. Both are
+ * differentiated exactly in the tangent.
+ *
+ * Solve R(d) = K d - F(d) = 0 (eq. (2)) by Newton with T = K - dF/dd, LU (dgetrf), or by
+ * the paper's fixed point K d_{j+1} = F(d_j) (eq. (3)) with the beam's Cholesky.
+ * Divergence: det T <= 0 at the solution (an odd number of real eigenvalues of T crossed
+ * zero; the first crossing is static divergence). Sensitivities dd/dx = T^-1 dF/dx.
+ */
+#include "saw/aero.h"
+
+#include <assert.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "saw/beam.h"
+#include "saw/section.h"
+
+#define DEG (M_PI / 180.0)
+/* [deg] half step of the central differences of the sections in the surface deflection:
+ * Cl, Cm of the panel method are smooth in delta, so the O(h^2) error is ~ h^2/6 Cl_ddd,
+ * below 1e-4 relative at 0.5 deg (docs/aeroelastic.md). */
+#define FLAP_H_DEG 0.5
+#define WS_CACHE 8 /* workspace-private section pairs (LRU); a solve needs at most 4 */
+
+/* The sections of one (tef, lef) geometry and its central-difference partners. */
+typedef struct entry {
+    double te_deg, le_deg;       /* [deg] key */
+    saw_section *sec[5];         /* base, te+h, te-h, le+h, le-h */
+    unsigned long stamp;         /* last use (workspace LRU only) */
+} entry;
+
+struct saw_aero_model {
+    saw_wing wing;        /* copy (text duplicated) */
+    saw_beam *beam;
+    int n, ndof;
+    double l_e;           /* [m] beam length along the EA */
+    double cosL, sinL, tanL;
+    double *s_m, *y_m, *c_n; /* [m] station arc length, spanwise arm, normal chord (n) */
+    double *fq, *ft;      /* consistent nodal loads of unit q [N/m] and t [N m/m], 6 per beam */
+    int *gd;              /* global dof of local dof k of beam e (-1 = clamped root), 6 per beam */
+    double *kg;           /* [-] K/GJ per beam (twist bubble) */
+    unsigned char *in_te, *in_le;
+    const double *Kmat;   /* beam stiffness ndof x ndof */
+    saw_airfoil af;       /* base airfoil (read only) */
+    saw_section_options opt;
+    entry **ent;          /* prepared geometries, sorted by (te, le) */
+    int n_ent, cap_ent;
+};
+
+struct saw_aero_solver {
+    const saw_aero_model *m;
+    int n, ndof;
+    double *d, *F, *R, *T, *rhs, *glift, *gM, *dsave, *hist;
+    lapack_int *ipiv;
+    int nhist;
+    /* per station, from the last load evaluation */
+    double *alpha_n, *cl, *cm, *cla, *cma, *wp, *th, *cphi, *dadwp, *Nn;
+    const entry **sec;    /* geometry of each station */
+    entry cache[WS_CACHE];
+    int ncache;
+    unsigned long clock;
+    int timing;
+    saw_aero_timing tm;
+    int have_state;
+    saw_aero_point pt;    /* last point solved */
+    double q_n;           /* [Pa] last normal dynamic pressure */
+};
+
+const char *saw_aero_status_name(int status)
+{
+    switch (status) {
+    case SAW_AERO_CONVERGED: return "converged";
+    case SAW_AERO_NOT_CONVERGED: return "not converged";
+    case SAW_AERO_DIVERGED: return "diverged";
+    case SAW_AERO_STALLED: return "stalled";
+    default: return "unknown";
+    }
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---------------------------------------------------------------- section geometries */
+
+static void entry_free(entry *e)
+{
+    for (int k = 0; k < 5; k++) {
+        saw_section_free(e->sec[k]);
+        e->sec[k] = NULL;
+    }
+}
+
+/* Factor the five sections of (te, le): the geometry itself and its +-h partners. */
+static int entry_make(entry *e, const saw_aero_model *m, double te, double le, saw_error *err)
+{
+    const double dte[5] = {0, FLAP_H_DEG, -FLAP_H_DEG, 0, 0};
+    const double dle[5] = {0, 0, 0, FLAP_H_DEG, -FLAP_H_DEG};
+    memset(e, 0, sizeof *e);
+    e->te_deg = te;
+    e->le_deg = le;
+    for (int k = 0; k < 5; k++) {
+        saw_section_options o = m->opt;
+        o.tef_deg = te + dte[k];
+        o.lef_deg = le + dle[k];
+        int rc = saw_section_create(&e->sec[k], &m->af, &o, err);
+        if (rc != SAW_OK) {
+            entry_free(e);
+            return saw_error_prefix(err, "aero: section at tef %g deg, lef %g deg", o.tef_deg,
+                                    o.lef_deg);
+        }
+    }
+    return SAW_OK;
+}
+
+static int key_cmp(double te1, double le1, double te2, double le2)
+{
+    if (te1 != te2)
+        return te1 < te2 ? -1 : 1;
+    if (le1 != le2)
+        return le1 < le2 ? -1 : 1;
+    return 0;
+}
+
+static int entry_ptr_cmp(const void *a, const void *b)
+{
+    const entry *x = *(const entry *const *)a, *y = *(const entry *const *)b;
+    return key_cmp(x->te_deg, x->le_deg, y->te_deg, y->le_deg);
+}
+
+static const entry *model_find(const saw_aero_model *m, double te, double le)
+{
+    int lo = 0, hi = m->n_ent - 1;
+    while (lo <= hi) {
+        int mid = (lo + hi) / 2;
+        int c = key_cmp(te, le, m->ent[mid]->te_deg, m->ent[mid]->le_deg);
+        if (c == 0)
+            return m->ent[mid];
+        if (c < 0)
+            hi = mid - 1;
+        else
+            lo = mid + 1;
+    }
+    return NULL;
+}
+
+static int model_add(saw_aero_model *m, double te, double le, saw_error *err)
+{
+    if (model_find(m, te, le))
+        return SAW_OK;
+    if (m->n_ent == m->cap_ent) {
+        int cap = m->cap_ent ? 2 * m->cap_ent : 16;
+        entry **p = realloc(m->ent, (size_t)cap * sizeof *p);
+        if (!p)
+            return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory for sections");
+        m->ent = p;
+        m->cap_ent = cap;
+    }
+    entry *e = malloc(sizeof *e);
+    if (!e)
+        return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory for sections");
+    int rc = entry_make(e, m, te, le, err);
+    if (rc != SAW_OK) {
+        free(e);
+        return rc;
+    }
+    m->ent[m->n_ent++] = e;
+    qsort(m->ent, (size_t)m->n_ent, sizeof *m->ent, entry_ptr_cmp);
+    return SAW_OK;
+}
+
+/* The (te, le) keys a station of the wing uses under surface deflections (tef, lef). */
+static void station_key(const saw_aero_model *m, int e, double tef, double lef, double *te,
+                        double *le)
+{
+    *te = m->in_te[e] ? tef : 0.0;
+    *le = m->in_le[e] ? lef : 0.0;
+}
+
+/* ---------------------------------------------------------------- model */
+
+void saw_aero_model_free(saw_aero_model *m)
+{
+    if (!m)
+        return;
+    for (int i = 0; i < m->n_ent; i++) {
+        entry_free(m->ent[i]);
+        free(m->ent[i]);
+    }
+    free(m->ent);
+    saw_beam_free(m->beam);
+    saw_airfoil_free(&m->af);
+    free(m->s_m);
+    free(m->y_m);
+    free(m->c_n);
+    free(m->fq);
+    free(m->ft);
+    free(m->gd);
+    free(m->kg);
+    free(m->in_te);
+    free(m->in_le);
+    free(m->wing.text);
+    free(m);
+}
+
+int saw_aero_model_create(saw_aero_model **out, const saw_wing *wing, saw_error *err)
+{
+    if (!out || !wing)
+        return saw_error_set(err, SAW_E_INVAL, "aero: model needs a wing");
+    *out = NULL;
+    const int n = wing->n_sections;
+    if (n < 1 || n > SAW_CONFIG_MAX_SECTIONS)
+        return saw_error_set(err, SAW_E_INVAL, "aero: n_sections must be 1..%d, got %d",
+                             SAW_CONFIG_MAX_SECTIONS, n);
+    if (!(fabs(wing->sweep_deg) < 80.0) || !(wing->semi_span_m > 0) || !(wing->root_chord_m > 0) ||
+        !(wing->tip_chord_m > 0) || !(wing->rho_kg_m3 > 0) || !(wing->ea_xc > 0 && wing->ea_xc < 1))
+        return saw_error_set(err, SAW_E_INVAL,
+                             "aero: planform out of range (|sweep| < 80 deg, spans, chords, rho > 0, "
+                             "0 < ea_xc < 1)");
+    saw_aero_model *m = calloc(1, sizeof *m);
+    if (!m)
+        return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory");
+    m->wing = *wing;
+    m->wing.text = NULL;
+    if (wing->text && !(m->wing.text = strdup(wing->text))) {
+        free(m);
+        return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory");
+    }
+    int rc = saw_beam_create_from_wing(&m->beam, wing, err);
+    if (rc != SAW_OK) {
+        saw_aero_model_free(m);
+        return rc;
+    }
+    m->n = n;
+    m->ndof = saw_beam_ndof(m->beam);
+    m->Kmat = saw_beam_stiffness(m->beam);
+    const double L = wing->sweep_deg * DEG;
+    m->cosL = cos(L);
+    m->sinL = sin(L);
+    m->tanL = tan(L);
+    const double *node_s = saw_beam_node_s(m->beam);
+    m->l_e = node_s[1] - node_s[0];
+    m->s_m = calloc((size_t)n, sizeof(double));
+    m->y_m = calloc((size_t)n, sizeof(double));
+    m->c_n = calloc((size_t)n, sizeof(double));
+    m->fq = calloc((size_t)n * 6, sizeof(double));
+    m->ft = calloc((size_t)n * 6, sizeof(double));
+    m->gd = calloc((size_t)n * 6, sizeof(int));
+    m->kg = calloc((size_t)n, sizeof(double));
+    m->in_te = calloc((size_t)n, 1);
+    m->in_le = calloc((size_t)n, 1);
+    double *tmp = calloc((size_t)m->ndof, sizeof(double));
+    if (!m->s_m || !m->y_m || !m->c_n || !m->fq || !m->ft || !m->gd || !m->kg || !m->in_te ||
+        !m->in_le || !tmp) {
+        free(tmp);
+        saw_aero_model_free(m);
+        return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory");
+    }
+    const double ea_len = node_s[n];
+    for (int e = 0; e < n; e++) {
+        const double le = node_s[e + 1] - node_s[e];
+        if (fabs(le - m->l_e) > 1e-9 * ea_len) {
+            free(tmp);
+            saw_aero_model_free(m);
+            return saw_error_set(err, SAW_E_INVAL, "aero: beams must have equal lengths");
+        }
+        m->s_m[e] = 0.5 * (node_s[e] + node_s[e + 1]);
+        m->y_m[e] = m->s_m[e] * m->cosL;
+        m->c_n[e] = saw_config_chord_at(wing, m->s_m[e] / ea_len) * m->cosL;
+        m->kg[e] = wing->K[e] / wing->GJ[e];
+        m->in_te[e] = e >= wing->te_first && e <= wing->te_last;
+        m->in_le[e] = e >= wing->le_first && e <= wing->le_last;
+        for (int k = 0; k < 6; k++) {
+            const int node = e + k / 3;
+            m->gd[6 * e + k] = node == 0 ? -1 : 3 * (node - 1) + k % 3;
+        }
+        /* Unit consistent loads from the beam itself, so that the loads are exactly the
+         * beam module's work-equivalent ones (including the coupling bubble). */
+        for (int pass = 0; pass < 2; pass++) {
+            memset(tmp, 0, (size_t)m->ndof * sizeof(double));
+            saw_beam_add_uniform_load(m->beam, e, pass == 0 ? 1.0 : 0.0, pass == 0 ? 0.0 : 1.0, tmp);
+            for (int k = 0; k < 6; k++) {
+                const int g = m->gd[6 * e + k];
+                (pass == 0 ? m->fq : m->ft)[6 * e + k] = g >= 0 ? tmp[g] : 0.0;
+            }
+        }
+    }
+    free(tmp);
+    /* Root-node loads are reacted by the clamp; the root beam's root entries are zero. */
+    rc = saw_airfoil_load(&m->af, wing->airfoil, err);
+    if (rc != SAW_OK) {
+        saw_error_prefix(err, "aero: airfoil '%s'", wing->airfoil);
+        saw_aero_model_free(m);
+        return rc;
+    }
+    saw_section_options_default(&m->opt);
+    m->opt.panels = wing->panels;
+    m->opt.te_hinge_xc = wing->te_hinge_xc;
+    m->opt.le_hinge_xc = wing->le_hinge_xc;
+    m->opt.te_shape = wing->te_shape;
+    m->opt.le_shape = wing->le_shape;
+    rc = model_add(m, 0.0, 0.0, err); /* the clean section, used by every unflapped station */
+    if (rc != SAW_OK) {
+        saw_aero_model_free(m);
+        return rc;
+    }
+    *out = m;
+    return SAW_OK;
+}
+
+const saw_wing *saw_aero_model_wing(const saw_aero_model *m)
+{
+    return &m->wing;
+}
+
+int saw_aero_model_ndof(const saw_aero_model *m)
+{
+    return m->ndof;
+}
+
+int saw_aero_model_prepare(saw_aero_model *m, int n, const double *tef_deg, const double *lef_deg,
+                           saw_error *err)
+{
+    if (!m || n < 0 || (n > 0 && (!tef_deg || !lef_deg)))
+        return saw_error_set(err, SAW_E_INVAL, "aero prepare: bad arguments");
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(tef_deg[i]) || !isfinite(lef_deg[i]))
+            return saw_error_set(err, SAW_E_DOMAIN, "aero prepare: pair %d is not finite", i);
+        for (int e = 0; e < m->n; e++) {
+            double te, le;
+            station_key(m, e, tef_deg[i], lef_deg[i], &te, &le);
+            int rc = model_add(m, te, le, err);
+            if (rc != SAW_OK)
+                return rc;
+        }
+    }
+    return SAW_OK;
+}
+
+/* ---------------------------------------------------------------- workspace */
+
+void saw_aero_solver_free(saw_aero_solver *s)
+{
+    if (!s)
+        return;
+    for (int i = 0; i < s->ncache; i++)
+        entry_free(&s->cache[i]);
+    free(s->d);
+    free(s->ipiv);
+    free(s->sec);
+    free(s);
+}
+
+int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_error *err)
+{
+    if (!out || !m)
+        return saw_error_set(err, SAW_E_INVAL, "aero: solver needs a model");
+    *out = NULL;
+    saw_aero_solver *s = calloc(1, sizeof *s);
+    if (!s)
+        return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory");
+    s->m = m;
+    s->n = m->n;
+    s->ndof = m->ndof;
+    const size_t nd = (size_t)m->ndof, ns = (size_t)m->n;
+    s->nhist = 0;
+    const size_t nh = (size_t)(m->wing.max_iter > 0 ? m->wing.max_iter : 1) + 2;
+    /* One block: d F R dsave glift gM (6 nd) + T (nd^2) + rhs (4 nd) + hist + 10 station arrays. */
+    const size_t total = 6 * nd + nd * nd + 4 * nd + nh + 10 * ns;
+    s->d = calloc(total, sizeof(double));
+    s->ipiv = calloc(nd, sizeof(lapack_int));
+    s->sec = calloc(ns, sizeof *s->sec);
+    if (!s->d || !s->ipiv || !s->sec) {
+        saw_aero_solver_free(s);
+        return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory");
+    }
+    double *p = s->d + nd;
+    s->F = p, p += nd;
+    s->R = p, p += nd;
+    s->dsave = p, p += nd;
+    s->glift = p, p += nd;
+    s->gM = p, p += nd;
+    s->T = p, p += nd * nd;
+    s->rhs = p, p += 4 * nd;
+    s->hist = p, p += nh;
+    s->alpha_n = p, p += ns;
+    s->cl = p, p += ns;
+    s->cm = p, p += ns;
+    s->cla = p, p += ns;
+    s->cma = p, p += ns;
+    s->wp = p, p += ns;
+    s->th = p, p += ns;
+    s->cphi = p, p += ns;
+    s->dadwp = p, p += ns;
+    s->Nn = p, p += ns;
+    assert(p == s->d + total);
+    *out = s;
+    return SAW_OK;
+}
+
+/* The geometry for key (te, le): the model's prepared one, else the workspace's LRU cache
+ * (factoring it on a miss; the only allocation a solve may do). */
+static int ws_entry(saw_aero_solver *s, double te, double le, const entry **out, saw_error *err)
+{
+    const entry *e = model_find(s->m, te, le);
+    if (e) {
+        *out = e;
+        return SAW_OK;
+    }
+    for (int i = 0; i < s->ncache; i++)
+        if (s->cache[i].te_deg == te && s->cache[i].le_deg == le) {
+            s->cache[i].stamp = s->clock;
+            *out = &s->cache[i];
+            return SAW_OK;
+        }
+    int slot;
+    if (s->ncache < WS_CACHE) {
+        slot = s->ncache;
+    } else {
+        slot = -1;
+        for (int i = 0; i < WS_CACHE; i++)
+            if (s->cache[i].stamp < s->clock && (slot < 0 || s->cache[i].stamp < s->cache[slot].stamp))
+                slot = i;
+        assert(slot >= 0); /* a solve uses at most 3 flapped keys < WS_CACHE */
+        entry_free(&s->cache[slot]);
+    }
+    entry tmp;
+    int rc = entry_make(&tmp, s->m, te, le, err);
+    if (rc != SAW_OK)
+        return rc;
+    tmp.stamp = s->clock;
+    s->cache[slot] = tmp;
+    if (slot == s->ncache)
+        s->ncache++;
+    *out = &s->cache[slot];
+    return SAW_OK;
+}
+
+/* ---------------------------------------------------------------- loads and tangent */
+
+/* Local dofs of beam e from d (zero for the clamped root). */
+static inline void local_dofs(const saw_aero_model *m, int e, const double *d, double u[6])
+{
+    for (int k = 0; k < 6; k++) {
+        const int g = m->gd[6 * e + k];
+        u[k] = g >= 0 ? d[g] : 0.0;
+    }
+}
+
+/* Outputs of one load evaluation. */
+typedef struct loads_out {
+    double lift, M, pitch; /* [N], [N m], [N m] */
+} loads_out;
+
+/* Evaluate F(d) (into s->F), the station state, lift/M/pitch and, when tangent != 0, the
+ * tangent T = K - dF/dd (into s->T) and the output gradients dlift/dd, dM/dd. */
+static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const double *d, int tangent,
+                       loads_out *o)
+{
+    const saw_aero_model *m = s->m;
+    const int nd = s->ndof;
+    const double V = pt->speed_m_s, qn = s->q_n;
+    const double xref = m->wing.ea_xc, le = m->l_e;
+    const double alpha = pt->alpha_deg * DEG;
+    double t0 = s->timing ? now_s() : 0.0, tsec = 0.0;
+    memset(s->F, 0, (size_t)nd * sizeof(double));
+    if (tangent) {
+        memcpy(s->T, m->Kmat, (size_t)nd * (size_t)nd * sizeof(double));
+        memset(s->glift, 0, (size_t)nd * sizeof(double));
+        memset(s->gM, 0, (size_t)nd * sizeof(double));
+    }
+    o->lift = o->M = o->pitch = 0.0;
+    for (int e = 0; e < s->n; e++) {
+        double u[6];
+        local_dofs(m, e, d, u);
+        const double kg = m->kg[e];
+        /* d(w')/du and d(theta)/du at the station (file header). */
+        const double dwp[6] = {-1.5 / le, -0.25, 0.0, 1.5 / le, -0.25, 0.0};
+        double wp = 0.0;
+        for (int k = 0; k < 6; k++)
+            wp += dwp[k] * u[k];
+        const double th = 0.5 * (u[2] + u[5]) + kg * (0.5 * (u[1] + u[4]) - wp);
+        const double cphi = 1.0 / sqrt(1.0 + wp * wp);
+        const double dcphi = -wp * cphi * cphi * cphi; /* d cphi / d w' */
+        const double y = m->y_m[e];
+        const double inflow = (alpha + pt->p_rad_s * y / V + pt->wg_m_s / V) / m->cosL;
+        const double an = cphi * inflow + th - wp * m->tanL;
+        const double dadwp = dcphi * inflow - m->tanL;
+        saw_section_coef c;
+        double ts = s->timing ? now_s() : 0.0;
+        saw_section_eval(s->sec[e]->sec[0], an, xref, &c);
+        if (s->timing)
+            tsec += now_s() - ts;
+        const double cn = m->c_n[e];
+        const double N = qn * cn * c.cl, t = qn * cn * cn * c.cm_ref;
+        s->alpha_n[e] = an;
+        s->cl[e] = c.cl;
+        s->cm[e] = c.cm_ref;
+        s->cla[e] = c.cl_a;
+        s->cma[e] = c.cm_ref_a;
+        s->wp[e] = wp;
+        s->th[e] = th;
+        s->cphi[e] = cphi;
+        s->dadwp[e] = dadwp;
+        s->Nn[e] = N;
+        const double *fq = m->fq + 6 * e, *ft = m->ft + 6 * e;
+        const int *gd = m->gd + 6 * e;
+        for (int k = 0; k < 6; k++)
+            if (gd[k] >= 0)
+                s->F[gd[k]] += N * fq[k] + t * ft[k];
+        const double Fz = N * cphi; /* vertical force per length */
+        o->lift += Fz * le;
+        o->M += Fz * le * y;
+        o->pitch += (t * m->cosL - Fz * m->s_m[e] * m->sinL) * le;
+        if (!tangent)
+            continue;
+        /* b = d alpha_n / du */
+        double b[6];
+        for (int k = 0; k < 6; k++) {
+            const double dth = (k == 2 || k == 5 ? 0.5 : 0.0) + (k == 1 || k == 4 ? 0.5 * kg : 0.0) -
+                               kg * dwp[k];
+            b[k] = dadwp * dwp[k] + dth;
+        }
+        const double dN = qn * cn * c.cl_a, dt = qn * cn * cn * c.cm_ref_a;
+        for (int j = 0; j < 6; j++) {
+            if (gd[j] < 0)
+                continue;
+            double *col = s->T + (size_t)gd[j] * (size_t)nd;
+            for (int i = 0; i < 6; i++)
+                if (gd[i] >= 0)
+                    col[gd[i]] -= (dN * fq[i] + dt * ft[i]) * b[j];
+            /* d(N cphi)/du_j */
+            const double dFz = dN * b[j] * cphi + N * dcphi * dwp[j];
+            s->glift[gd[j]] += dFz * le;
+            s->gM[gd[j]] += dFz * le * y;
+        }
+    }
+    if (s->timing) {
+        s->tm.section_s += tsec;
+        s->tm.assembly_s += now_s() - t0 - tsec;
+        s->tm.n_eval++;
+    }
+}
+
+/* LU of s->T in place; returns the sign of det T (0 if singular). */
+static int factor_tangent(saw_aero_solver *s)
+{
+    double t0 = s->timing ? now_s() : 0.0;
+    const int nd = s->ndof;
+    lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, nd, nd, s->T, nd, s->ipiv);
+    int sign = 1;
+    if (info != 0) {
+        sign = 0;
+    } else {
+        for (int i = 0; i < nd; i++) {
+            if (s->T[i + (size_t)i * nd] < 0)
+                sign = -sign;
+            if (s->ipiv[i] != i + 1)
+                sign = -sign;
+        }
+    }
+    if (s->timing) {
+        s->tm.factor_s += now_s() - t0;
+        s->tm.n_factor++;
+    }
+    return sign;
+}
+
+static void lu_solve(saw_aero_solver *s, double *b, int nrhs)
+{
+    double t0 = s->timing ? now_s() : 0.0;
+    LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', s->ndof, nrhs, s->T, s->ndof, s->ipiv, b, s->ndof);
+    if (s->timing)
+        s->tm.factor_s += now_s() - t0;
+}
+
+static double norm2(const double *x, int n)
+{
+    double a = 0.0;
+    for (int i = 0; i < n; i++)
+        a += x[i] * x[i];
+    return sqrt(a);
+}
+
+/* R = K d - F; returns |R| / |F| (|R| when F = 0). */
+static double residual(saw_aero_solver *s, const double *d)
+{
+    const int nd = s->ndof;
+    const double *K = s->m->Kmat;
+    for (int i = 0; i < nd; i++)
+        s->R[i] = -s->F[i];
+    for (int j = 0; j < nd; j++) {
+        const double dj = d[j];
+        if (dj == 0.0)
+            continue;
+        const double *col = K + (size_t)j * nd;
+        for (int i = 0; i < nd; i++)
+            s->R[i] += col[i] * dj;
+    }
+    const double r = norm2(s->R, nd), f = norm2(s->F, nd);
+    return f > 0 ? r / f : r;
+}
+
+static int check_point(const saw_aero_model *m, const saw_aero_point *pt, saw_error *err)
+{
+    const saw_wing *w = &m->wing;
+    if (!pt)
+        return saw_error_set(err, SAW_E_INVAL, "aero solve: no point");
+    if (!isfinite(pt->tef_deg) || !isfinite(pt->lef_deg) || !isfinite(pt->alpha_deg) ||
+        !isfinite(pt->speed_m_s) || !isfinite(pt->p_rad_s) || !isfinite(pt->wg_m_s))
+        return saw_error_set(err, SAW_E_DOMAIN, "aero solve: point has a non-finite value");
+    if (!(pt->speed_m_s > 0))
+        return saw_error_set(err, SAW_E_DOMAIN, "aero solve: speed_m_s must be > 0, got %g",
+                             pt->speed_m_s);
+    if (pt->tef_deg < w->te_min_deg || pt->tef_deg > w->te_max_deg)
+        return saw_error_set(err, SAW_E_DOMAIN, "aero solve: tef_deg %g outside the config's [%g, %g]",
+                             pt->tef_deg, w->te_min_deg, w->te_max_deg);
+    if (pt->lef_deg < w->le_min_deg || pt->lef_deg > w->le_max_deg)
+        return saw_error_set(err, SAW_E_DOMAIN, "aero solve: lef_deg %g outside the config's [%g, %g]",
+                             pt->lef_deg, w->le_min_deg, w->le_max_deg);
+    if (fabs(pt->alpha_deg) > 45.0)
+        return saw_error_set(err, SAW_E_DOMAIN, "aero solve: |alpha_deg| must be <= 45, got %g",
+                             pt->alpha_deg);
+    return SAW_OK;
+}
+
+/* Attach the geometry of each station for this point. */
+static int bind_sections(saw_aero_solver *s, const saw_aero_point *pt, saw_error *err)
+{
+    s->clock++;
+    for (int e = 0; e < s->n; e++) {
+        double te, le;
+        station_key(s->m, e, pt->tef_deg, pt->lef_deg, &te, &le);
+        if (e > 0) {
+            double te0, le0;
+            station_key(s->m, e - 1, pt->tef_deg, pt->lef_deg, &te0, &le0);
+            if (te0 == te && le0 == le) {
+                s->sec[e] = s->sec[e - 1];
+                continue;
+            }
+        }
+        int rc = ws_entry(s, te, le, &s->sec[e], err);
+        if (rc != SAW_OK)
+            return rc;
+    }
+    return SAW_OK;
+}
+
+static void set_nan(saw_aero_result *r)
+{
+    r->lift_N = r->M_Nm = r->pitch_Nm = r->tip_w_m = r->tip_twist_deg = NAN;
+    r->dlift_dtef = r->dM_dtef = r->dlift_dlef = r->dM_dlef = NAN;
+    r->dlift_dp = r->dM_dp = r->dlift_dalpha = r->dM_dalpha = NAN;
+}
+
+/* Sensitivities from the factored converged tangent (s->T holds its LU). */
+static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero_result *res)
+{
+    const saw_aero_model *m = s->m;
+    const int nd = s->ndof;
+    const double qn = s->q_n, V = pt->speed_m_s, le = m->l_e, xref = m->wing.ea_xc;
+    const double h = 2.0 * FLAP_H_DEG * DEG;
+    double direct_lift[4] = {0}, direct_M[4] = {0};
+    double *B = s->rhs; /* columns: tef, lef, p, alpha */
+    memset(B, 0, 4 * (size_t)nd * sizeof(double));
+    for (int e = 0; e < s->n; e++) {
+        const double cn = m->c_n[e], y = m->y_m[e], an = s->alpha_n[e], cphi = s->cphi[e];
+        double dcl[4], dcm[4];
+        for (int x = 0; x < 2; x++) {
+            const int on = x == 0 ? m->in_te[e] : m->in_le[e];
+            if (!on) {
+                dcl[x] = dcm[x] = 0.0;
+                continue;
+            }
+            saw_section_coef cp, cm;
+            saw_section_eval(s->sec[e]->sec[x == 0 ? 1 : 3], an, xref, &cp);
+            saw_section_eval(s->sec[e]->sec[x == 0 ? 2 : 4], an, xref, &cm);
+            dcl[x] = (cp.cl - cm.cl) / h;
+            dcm[x] = (cp.cm_ref - cm.cm_ref) / h;
+        }
+        const double da_dp = cphi * y / (V * m->cosL), da_dalpha = cphi / m->cosL;
+        dcl[2] = s->cla[e] * da_dp;
+        dcm[2] = s->cma[e] * da_dp;
+        dcl[3] = s->cla[e] * da_dalpha;
+        dcm[3] = s->cma[e] * da_dalpha;
+        const double *fq = m->fq + 6 * e, *ft = m->ft + 6 * e;
+        const int *gd = m->gd + 6 * e;
+        for (int x = 0; x < 4; x++) {
+            const double dN = qn * cn * dcl[x], dt = qn * cn * cn * dcm[x];
+            for (int k = 0; k < 6; k++)
+                if (gd[k] >= 0)
+                    B[(size_t)x * nd + gd[k]] += dN * fq[k] + dt * ft[k];
+            direct_lift[x] += dN * cphi * le;
+            direct_M[x] += dN * cphi * le * y;
+        }
+    }
+    lu_solve(s, B, 4);
+    double dl[4], dM[4];
+    for (int x = 0; x < 4; x++) {
+        double a = direct_lift[x], b = direct_M[x];
+        for (int i = 0; i < nd; i++) {
+            a += s->glift[i] * B[(size_t)x * nd + i];
+            b += s->gM[i] * B[(size_t)x * nd + i];
+        }
+        dl[x] = a;
+        dM[x] = b;
+    }
+    res->dlift_dtef = dl[0], res->dM_dtef = dM[0];
+    res->dlift_dlef = dl[1], res->dM_dlef = dM[1];
+    res->dlift_dp = dl[2], res->dM_dp = dM[2];
+    res->dlift_dalpha = dl[3], res->dM_dalpha = dM[3];
+}
+
+int saw_aero_solve(saw_aero_solver *s, const saw_aero_point *pt, const double *d0,
+                   saw_aero_result *res, saw_error *err)
+{
+    if (!s || !res)
+        return saw_error_set(err, SAW_E_INVAL, "aero solve: needs a solver and a result");
+    const saw_aero_model *m = s->m;
+    const saw_wing *w = &m->wing;
+    int rc = check_point(m, pt, err);
+    if (rc != SAW_OK)
+        return rc;
+    rc = bind_sections(s, pt, err);
+    if (rc != SAW_OK)
+        return rc;
+    const int nd = s->ndof;
+    memset(res, 0, sizeof *res);
+    s->pt = *pt;
+    s->have_state = 1;
+    const double V = pt->speed_m_s;
+    s->q_n = 0.5 * w->rho_kg_m3 * V * V * m->cosL * m->cosL;
+    if (d0)
+        memcpy(s->d, d0, (size_t)nd * sizeof(double));
+    else
+        memset(s->d, 0, (size_t)nd * sizeof(double));
+    const int newton = w->method != SAW_METHOD_FIXED_POINT;
+    const int max_iter = w->max_iter > 0 ? w->max_iter : 50;
+    const double tol = w->tol > 0 ? w->tol : 1e-10;
+    loads_out o;
+    int status = SAW_AERO_NOT_CONVERGED, it = 0, det_sign = 1;
+    double rel = INFINITY;
+    s->nhist = 0;
+    for (;;) {
+        eval_loads(s, pt, s->d, newton, &o);
+        rel = residual(s, s->d);
+        s->hist[s->nhist++] = rel;
+        if (!isfinite(rel))
+            break;
+        if (rel <= tol) {
+            status = SAW_AERO_CONVERGED;
+            break;
+        }
+        if (it >= max_iter)
+            break;
+        if (newton) {
+            det_sign = factor_tangent(s);
+            if (det_sign == 0)
+                break;
+            lu_solve(s, s->R, 1);
+            for (int i = 0; i < nd; i++)
+                s->d[i] -= s->R[i];
+        } else {
+            /* eq. (3): K d_{j+1} = F(d_j) with the beam's Cholesky factor */
+            memcpy(s->dsave, s->F, (size_t)nd * sizeof(double));
+            double t0 = s->timing ? now_s() : 0.0;
+            rc = saw_beam_solve(m->beam, s->dsave, 1, err);
+            if (s->timing)
+                s->tm.factor_s += now_s() - t0;
+            if (rc != SAW_OK)
+                return rc;
+            memcpy(s->d, s->dsave, (size_t)nd * sizeof(double));
+        }
+        it++;
+    }
+    res->iterations = it;
+    res->residual = rel;
+    if (status != SAW_AERO_CONVERGED) {
+        /* Past divergence Newton can still wander; judge by the tangent where it stopped. */
+        if (isfinite(rel)) {
+            eval_loads(s, pt, s->d, 1, &o);
+            det_sign = factor_tangent(s);
+        } else {
+            det_sign = 0;
+        }
+        res->status = det_sign > 0 ? SAW_AERO_NOT_CONVERGED : SAW_AERO_DIVERGED;
+        set_nan(res);
+        return SAW_OK;
+    }
+    if (!newton)
+        eval_loads(s, pt, s->d, 1, &o);
+    det_sign = factor_tangent(s);
+    if (det_sign <= 0) {
+        res->status = SAW_AERO_DIVERGED;
+        set_nan(res);
+        return SAW_OK;
+    }
+    res->status = SAW_AERO_CONVERGED;
+    for (int e = 0; e < s->n; e++)
+        if (fabs(s->cl[e]) > w->cl_max)
+            res->status = SAW_AERO_STALLED;
+    res->lift_N = o.lift;
+    res->M_Nm = o.M;
+    res->pitch_Nm = o.pitch;
+    const double *tip = s->d + nd - 3;
+    res->tip_w_m = tip[0];
+    res->tip_twist_deg = (tip[2] * m->cosL - tip[1] * m->sinL) / DEG;
+    sensitivities(s, pt, res);
+    return SAW_OK;
+}
+
+const double *saw_aero_solver_state(const saw_aero_solver *s)
+{
+    return s->d;
+}
+
+int saw_aero_solver_stations(const saw_aero_solver *s, saw_aero_station *st)
+{
+    if (!s || !st || !s->have_state)
+        return SAW_E_INVAL;
+    const saw_aero_model *m = s->m;
+    for (int e = 0; e < s->n; e++) {
+        double u[6];
+        local_dofs(m, e, s->d, u);
+        const double le = m->l_e;
+        st[e].s_m = m->s_m[e];
+        st[e].y_m = m->y_m[e];
+        st[e].w_m = 0.5 * (u[0] + u[3]) + le * (u[1] - u[4]) / 8.0; /* Hermite at mid-point */
+        st[e].theta_deg = s->th[e] / DEG;
+        st[e].alpha_n_deg = s->alpha_n[e] / DEG;
+        st[e].cl = s->cl[e];
+        st[e].lift_N_m = s->Nn[e];
+    }
+    return SAW_OK;
+}
+
+int saw_aero_solver_history(const saw_aero_solver *s, const double **rel)
+{
+    *rel = s->hist;
+    return s->nhist;
+}
+
+void saw_aero_solver_set_timing(saw_aero_solver *s, int on)
+{
+    s->timing = on;
+    memset(&s->tm, 0, sizeof s->tm);
+}
+
+void saw_aero_solver_get_timing(const saw_aero_solver *s, saw_aero_timing *t)
+{
+    *t = s->tm;
+}
+
+/* ---------------------------------------------------------------- characteristic speeds */
+
+/* Sign of det of the tangent of the linearized problem at d = 0 and speed V. */
+static int lin_det_sign(saw_aero_solver *s, double alpha_deg, double V)
+{
+    saw_aero_point pt = {0};
+    pt.alpha_deg = alpha_deg;
+    pt.speed_m_s = V;
+    s->q_n = 0.5 * s->m->wing.rho_kg_m3 * V * V * s->m->cosL * s->m->cosL;
+    memset(s->d, 0, (size_t)s->ndof * sizeof(double));
+    loads_out o;
+    eval_loads(s, &pt, s->d, 1, &o);
+    return factor_tangent(s);
+}
+
+/* Which derivative a speed search zeroes. */
+enum { Q_TE_REV, Q_LE_REV, Q_CRIT };
+
+static int deriv_at(saw_aero_solver *s, double alpha_deg, double V, double out[3], saw_error *err)
+{
+    saw_aero_point pt = {0};
+    pt.alpha_deg = alpha_deg;
+    pt.speed_m_s = V;
+    saw_aero_result r;
+    int rc = saw_aero_solve(s, &pt, NULL, &r, err);
+    if (rc != SAW_OK)
+        return rc;
+    if (r.status != SAW_AERO_CONVERGED && r.status != SAW_AERO_STALLED)
+        return SAW_E_NOCONV;
+    out[Q_TE_REV] = r.dM_dtef;
+    out[Q_LE_REV] = r.dM_dlef;
+    out[Q_CRIT] = r.dlift_dtef;
+    return SAW_OK;
+}
+
+/* Brent's method (Brent 1973, "zeroin") on [a, b] with f(a) f(b) < 0, to |b - a| < xtol.
+ * which = Q_* picks the derivative; returns NaN if a solve fails inside. */
+static double brent(saw_aero_solver *s, double alpha_deg, int which, double a, double fa, double b,
+                    double fb, double xtol)
+{
+    double c = a, fc = fa, dstep = b - a, estep = dstep;
+    for (int iter = 0; iter < 100; iter++) {
+        if ((fb > 0) == (fc > 0)) {
+            c = a, fc = fa;
+            dstep = estep = b - a;
+        }
+        if (fabs(fc) < fabs(fb)) {
+            a = b, b = c, c = a;
+            fa = fb, fb = fc, fc = fa;
+        }
+        const double tol1 = 2.0 * 1e-15 * fabs(b) + 0.5 * xtol, xm = 0.5 * (c - b);
+        if (fabs(xm) <= tol1 || fb == 0.0)
+            return b;
+        if (fabs(estep) >= tol1 && fabs(fa) > fabs(fb)) {
+            double p, q, r, sr = fb / fa;
+            if (a == c) {
+                p = 2.0 * xm * sr;
+                q = 1.0 - sr;
+            } else {
+                q = fa / fc;
+                r = fb / fc;
+                p = sr * (2.0 * xm * q * (q - r) - (b - a) * (r - 1.0));
+                q = (q - 1.0) * (r - 1.0) * (sr - 1.0);
+            }
+            if (p > 0)
+                q = -q;
+            p = fabs(p);
+            if (2.0 * p < fmin(3.0 * xm * q - fabs(tol1 * q), fabs(estep * q))) {
+                estep = dstep;
+                dstep = p / q;
+            } else {
+                dstep = xm;
+                estep = dstep;
+            }
+        } else {
+            dstep = xm;
+            estep = dstep;
+        }
+        a = b, fa = fb;
+        b += fabs(dstep) > tol1 ? dstep : (xm > 0 ? tol1 : -tol1);
+        double v[3];
+        saw_error e2;
+        if (deriv_at(s, alpha_deg, b, v, &e2) != SAW_OK)
+            return NAN;
+        fb = v[which];
+    }
+    return b;
+}
+
+/* Bisection on the sign of det (a step function: Brent would degrade to it anyway). */
+static double bisect_det(saw_aero_solver *s, double alpha_deg, double a, double b, double xtol)
+{
+    while (b - a > xtol) {
+        const double mid = 0.5 * (a + b);
+        if (lin_det_sign(s, alpha_deg, mid) > 0)
+            a = mid;
+        else
+            b = mid;
+    }
+    return 0.5 * (a + b);
+}
+
+int saw_aero_speeds_find(saw_aero_solver *s, double alpha_deg, saw_aero_speeds *out, saw_error *err)
+{
+    if (!s || !out)
+        return saw_error_set(err, SAW_E_INVAL, "aero speeds: needs a solver and an output");
+    if (!isfinite(alpha_deg) || fabs(alpha_deg) > 45.0)
+        return saw_error_set(err, SAW_E_DOMAIN, "aero speeds: alpha_deg must be finite, |.| <= 45, got %g",
+                             alpha_deg);
+    const double v_lo = 5.0, v_max = s->m->wing.v_max_m_s, dv = 2.5, xtol = 0.005;
+    out->divergence_m_s = out->te_reversal_m_s = out->le_reversal_m_s = out->critical_m_s = NAN;
+    if (!(v_max > v_lo))
+        return saw_error_set(err, SAW_E_DOMAIN, "aero speeds: v_max_m_s must be > %g, got %g", v_lo, v_max);
+    /* The sections at (0, 0) are always prepared; bind them once. */
+    saw_aero_point p0 = {0};
+    p0.alpha_deg = alpha_deg;
+    p0.speed_m_s = v_lo;
+    int rc = bind_sections(s, &p0, err);
+    if (rc != SAW_OK)
+        return rc;
+    /* Divergence: first sign change of det T(V) at d = 0. */
+    double v_top = v_max;
+    for (double a = v_lo; a < v_max; a += dv) {
+        const double b = fmin(a + dv, v_max);
+        if (lin_det_sign(s, alpha_deg, b) <= 0) {
+            out->divergence_m_s = bisect_det(s, alpha_deg, a, b, xtol);
+            v_top = out->divergence_m_s;
+            break;
+        }
+    }
+    /* Reversal and critical speeds: first sign change of each derivative below v_top. */
+    double fa[3];
+    rc = deriv_at(s, alpha_deg, v_lo, fa, err);
+    if (rc == SAW_E_NOCONV)
+        return saw_error_set(err, SAW_E_NOCONV, "aero speeds: no converged solution at %g m/s", v_lo);
+    if (rc != SAW_OK)
+        return rc;
+    double *slot[3] = {&out->te_reversal_m_s, &out->le_reversal_m_s, &out->critical_m_s};
+    double a = v_lo;
+    while (a < v_top - 1e-9) {
+        double b = fmin(a + dv, v_top - 2 * xtol), fb[3];
+        if (b <= a)
+            break;
+        rc = deriv_at(s, alpha_deg, b, fb, err);
+        if (rc == SAW_E_NOCONV)
+            break; /* stop scanning where the solver stops converging */
+        if (rc != SAW_OK)
+            return rc;
+        for (int q = 0; q < 3; q++)
+            if (isnan(*slot[q]) && fa[q] != 0.0 && (fa[q] > 0) != (fb[q] > 0))
+                *slot[q] = brent(s, alpha_deg, q, a, fa[q], b, fb[q], xtol);
+        memcpy(fa, fb, sizeof fa);
+        a = b;
+    }
+    saw_error_clear(err);
+    return SAW_OK;
+}
