@@ -1,0 +1,1148 @@
+/*
+ * config.c -- the wing configuration (see saw/config.h and docs/config.md).
+ *
+ * Three passes over one text, all before *w is touched:
+ *   1. a line scan that mirrors libinih's line classification (comment, continuation,
+ *      [section], key = value, syntax error) so that every handler call can be given the
+ *      line it came from: Debian builds libinih with INI_HANDLER_LINENO = 0, so the handler
+ *      is never told its line. libinih calls the handler exactly once per key line and per
+ *      continuation line, in file order, so the n-th call belongs to the n-th such line.
+ *      The scan also refuses lines longer than libinih's buffer (it would split them) and
+ *      unknown [section] headers (libinih never reports a section without keys).
+ *   2. ini_parse_string with a handler that files each raw value under its (section, key)
+ *      and refuses unknown keys and duplicates; continuation lines (indented, as in
+ *      Python's configparser) append to the previous key's value, so long lists can span
+ *      lines.
+ *   3. typed validation in schema order: numbers must be consumed whole by strtod and be
+ *      finite, every value is checked against its physical range, per-section values are
+ *      expanded, defaults filled in.
+ * The earliest error (lowest line) of passes 1-2 wins; pass 3 reports the first bad key in
+ * schema order. Messages: "file:line: key: reason", or "file: [section] key: missing".
+ */
+#include "saw/config.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <ini.h>
+#include <limits.h>
+#include <math.h>
+#include <nettle/sha2.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#define DEG (3.14159265358979323846 / 180.0)
+
+/* ---- schema -------------------------------------------------------------------------- */
+
+enum key_id {
+    P_SEMI_SPAN, P_ROOT_CHORD, P_TIP_CHORD, P_SWEEP, P_EA_XC, P_MASS_XC, P_AIRFOIL,
+    S_N, S_EI, S_GJ, S_K, S_M, S_IP, S_XA,
+    C_TE_SEC, C_LE_SEC, C_TE_HINGE, C_LE_HINGE, C_TE_SHAPE, C_LE_SHAPE,
+    C_TE_MIN, C_TE_MAX, C_LE_MIN, C_LE_MAX,
+    A_MASS, A_IXX, A_IZZ, A_IXZ, A_S, A_B,
+    M_RHO, M_ALT,
+    V_METHOD, V_TOL, V_MAXIT, V_PANELS, V_CLMAX, V_VMAX,
+    G_TEF, G_LEF, G_ALPHA, G_SPEED,
+    NKEYS
+};
+
+static const struct keydef {
+    const char *sec; /* [section] */
+    const char *key; /* key name, unit in the name */
+    int required;    /* 1: must be given (the atmosphere pair is checked separately) */
+} KEYS[NKEYS] = {
+    [P_SEMI_SPAN] = {"planform", "semi_span_m", 1},
+    [P_ROOT_CHORD] = {"planform", "root_chord_m", 1},
+    [P_TIP_CHORD] = {"planform", "tip_chord_m", 1},
+    [P_SWEEP] = {"planform", "sweep_deg", 1},
+    [P_EA_XC] = {"planform", "ea_xc", 1},
+    [P_MASS_XC] = {"planform", "mass_axis_xc", 1},
+    [P_AIRFOIL] = {"planform", "airfoil", 1},
+    [S_N] = {"structure", "n_sections", 0},
+    [S_EI] = {"structure", "EI_Nm2", 1},
+    [S_GJ] = {"structure", "GJ_Nm2", 1},
+    [S_K] = {"structure", "K_Nm2", 1},
+    [S_M] = {"structure", "m_kg_m", 1},
+    [S_IP] = {"structure", "Ip_kgm", 1},
+    [S_XA] = {"structure", "x_alpha_m", 0},
+    [C_TE_SEC] = {"controls", "te_sections", 1},
+    [C_LE_SEC] = {"controls", "le_sections", 1},
+    [C_TE_HINGE] = {"controls", "te_hinge_xc", 1},
+    [C_LE_HINGE] = {"controls", "le_hinge_xc", 1},
+    [C_TE_SHAPE] = {"controls", "te_shape", 0},
+    [C_LE_SHAPE] = {"controls", "le_shape", 0},
+    [C_TE_MIN] = {"controls", "te_min_deg", 0},
+    [C_TE_MAX] = {"controls", "te_max_deg", 0},
+    [C_LE_MIN] = {"controls", "le_min_deg", 0},
+    [C_LE_MAX] = {"controls", "le_max_deg", 0},
+    [A_MASS] = {"aircraft", "mass_kg", 1},
+    [A_IXX] = {"aircraft", "Ixx_kgm2", 1},
+    [A_IZZ] = {"aircraft", "Izz_kgm2", 1},
+    [A_IXZ] = {"aircraft", "Ixz_kgm2", 1},
+    [A_S] = {"aircraft", "S_m2", 1},
+    [A_B] = {"aircraft", "b_m", 1},
+    [M_RHO] = {"atmosphere", "density_kg_m3", 0},
+    [M_ALT] = {"atmosphere", "altitude_m", 0},
+    [V_METHOD] = {"solver", "method", 0},
+    [V_TOL] = {"solver", "tol", 0},
+    [V_MAXIT] = {"solver", "max_iter", 0},
+    [V_PANELS] = {"solver", "panels", 0},
+    [V_CLMAX] = {"solver", "cl_max", 0},
+    [V_VMAX] = {"solver", "v_max_m_s", 0},
+    [G_TEF] = {"grid", "tef_deg", 0},
+    [G_LEF] = {"grid", "lef_deg", 0},
+    [G_ALPHA] = {"grid", "alpha_deg", 0},
+    [G_SPEED] = {"grid", "speed_m_s", 0},
+};
+
+static const char *const SECTIONS[] = {"planform", "structure", "controls", "aircraft",
+                                       "atmosphere", "solver", "grid"};
+#define NSECTIONS ((int)(sizeof SECTIONS / sizeof SECTIONS[0]))
+#define SECTION_LIST "planform, structure, controls, aircraft, atmosphere, solver, grid"
+
+/* Defaults of the optional keys (docs/config.md lists them with the required ones). */
+#define DEF_N_SECTIONS 15
+#define DEF_LIMIT_DEG 10.0
+#define DEF_TOL 1e-10
+#define DEF_MAX_ITER 50
+#define DEF_PANELS 160
+#define DEF_V_MAX 150.0
+#define DEF_TEF "-10:1:10"
+#define DEF_LEF "-10:2:10"
+#define DEF_ALPHA "-4:1:10"
+#define DEF_SPEED "20:2:100"
+
+/* ---- parser state -------------------------------------------------------------------- */
+
+typedef struct rawval {
+    char *val; /* value text (continuations appended with a space), owned */
+    int line;  /* 1-based line of the key, 0 = not given */
+} rawval;
+
+typedef struct pstate {
+    const char *name;      /* file name used in messages */
+    int *ev_line;          /* line of the k-th handler event (key or continuation line) */
+    unsigned char *ev_cont;/* 1 if that event is a continuation line */
+    int n_ev, next_ev;     /* number of events found by the scan, next one to hand out */
+    int last_key;          /* key id of the last key line, -1 if unknown (continuations) */
+    rawval r[NKEYS];       /* raw values by key id */
+    int err_line;          /* line of the earliest error so far, INT_MAX if none */
+    saw_error *err;        /* receives the earliest error */
+} pstate;
+
+/* Record an error at line unless an earlier one is already recorded. */
+__attribute__((format(printf, 4, 5))) static void note_error(pstate *P, int line, int code,
+                                                             const char *fmt, ...)
+{
+    if (line >= P->err_line)
+        return;
+    P->err_line = line;
+    va_list ap;
+    va_start(ap, fmt);
+    char buf[SAW_ERROR_MSG_MAX];
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    saw_error_set(P->err, code, "%s", buf);
+}
+
+/* "file:line: key: reason" for a given key (SAW_E_INVAL). */
+__attribute__((format(printf, 3, 4))) static int fail(const pstate *P, int id, const char *fmt,
+                                                      ...)
+{
+    char buf[SAW_ERROR_MSG_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    if (P->r[id].line > 0)
+        return saw_error_set(P->err, SAW_E_INVAL, "%s:%d: %s: %s", P->name, P->r[id].line,
+                             KEYS[id].key, buf);
+    return saw_error_set(P->err, SAW_E_INVAL, "%s: [%s] %s: %s", P->name, KEYS[id].sec,
+                         KEYS[id].key, buf);
+}
+
+static int given(const pstate *P, int id) { return P->r[id].line > 0; }
+
+/* ---- pass 1: line scan mirroring libinih (ini.c, ini_parse_stream) -------------------- */
+
+/* First char of chars in s, or an inline comment (';' after whitespace), or the NUL. */
+static const char *find_chars_or_comment(const char *s, const char *chars)
+{
+    int was_space = 0;
+    while (*s && (!chars || !strchr(chars, *s)) && !(was_space && *s == ';')) {
+        was_space = isspace((unsigned char)*s);
+        s++;
+    }
+    return s;
+}
+
+static int known_section(const char *s, size_t len)
+{
+    for (int i = 0; i < NSECTIONS; i++)
+        if (strlen(SECTIONS[i]) == len && strncmp(SECTIONS[i], s, len) == 0)
+            return 1;
+    return 0;
+}
+
+static int scan_lines(pstate *P, const char *text)
+{
+    int nlines = 1;
+    for (const char *c = text; *c; c++)
+        nlines += (*c == '\n');
+    P->ev_line = malloc(sizeof *P->ev_line * (size_t)nlines);
+    P->ev_cont = malloc((size_t)nlines);
+    if (!P->ev_line || !P->ev_cont)
+        return saw_error_set(P->err, SAW_E_NOMEM, "%s: out of memory", P->name);
+    const int max_len = INI_MAX_LINE - 3; /* libinih's buffer less "\r\n\0" (ini.h) */
+    int prev_name = 0, lineno = 0;
+    const char *p = text;
+    while (*p) {
+        const char *eol = strchr(p, '\n');
+        size_t len = eol ? (size_t)(eol - p) : strlen(p);
+        lineno++;
+        size_t body = len;
+        if (body > 0 && p[body - 1] == '\r')
+            body--;
+        if ((int)body > max_len) {
+            note_error(P, lineno, SAW_E_INVAL,
+                       "%s:%d: line longer than %d characters (libinih's limit); continue a "
+                       "long list on indented lines",
+                       P->name, lineno, max_len);
+            p = eol ? eol + 1 : p + len;
+            continue;
+        }
+        char buf[INI_MAX_LINE];
+        memcpy(buf, p, len);
+        buf[len] = '\0';
+        char *line = buf;
+        if (lineno == 1 && (unsigned char)line[0] == 0xEF && (unsigned char)line[1] == 0xBB &&
+            (unsigned char)line[2] == 0xBF)
+            line += 3;
+        char *s = line;
+        while (*s && isspace((unsigned char)*s))
+            s++;
+        char *end = s + strlen(s);
+        while (end > s && isspace((unsigned char)end[-1]))
+            *--end = '\0';
+        if (*s == '\0' || *s == ';' || *s == '#') {
+            /* blank or comment */
+        } else if (prev_name && s > buf) {
+            P->ev_line[P->n_ev] = lineno;
+            P->ev_cont[P->n_ev++] = 1;
+        } else if (*s == '[') {
+            const char *close = find_chars_or_comment(s + 1, "]");
+            if (*close == ']') {
+                prev_name = 0;
+                if (!known_section(s + 1, (size_t)(close - s - 1)))
+                    note_error(P, lineno, SAW_E_INVAL,
+                               "%s:%d: [%.*s]: unknown section (known: " SECTION_LIST ")",
+                               P->name, lineno, (int)(close - s - 1), s + 1);
+            } else {
+                note_error(P, lineno, SAW_E_INVAL, "%s:%d: section header without ']': '%s'",
+                           P->name, lineno, s);
+            }
+        } else {
+            const char *eq = find_chars_or_comment(s, "=:");
+            if (*eq == '=' || *eq == ':') {
+                prev_name = 1;
+                P->ev_line[P->n_ev] = lineno;
+                P->ev_cont[P->n_ev++] = 0;
+            } else {
+                note_error(P, lineno, SAW_E_INVAL,
+                           "%s:%d: expected 'key = value', '[section]' or a comment, got '%s'",
+                           P->name, lineno, s);
+            }
+        }
+        p = eol ? eol + 1 : p + len;
+    }
+    return SAW_OK;
+}
+
+/* ---- pass 2: libinih handler --------------------------------------------------------- */
+
+static int on_pair(void *user, const char *section, const char *name, const char *value)
+{
+    pstate *P = user;
+    int ev = P->next_ev++;
+    int line = ev < P->n_ev ? P->ev_line[ev] : 0;
+    if (ev < P->n_ev && P->ev_cont[ev]) {
+        if (P->last_key < 0)
+            return 1;
+        /* Debian's libinih (r55) leaves inline comments on continuation lines: cut them
+         * here with the rule libinih applies to key lines (';' after whitespace). */
+        size_t b = (size_t)(find_chars_or_comment(value, NULL) - value);
+        while (b > 0 && isspace((unsigned char)value[b - 1]))
+            b--;
+        if (b == 0)
+            return 1;
+        rawval *rv = &P->r[P->last_key];
+        size_t a = strlen(rv->val);
+        char *joined = realloc(rv->val, a + b + 2);
+        if (!joined) {
+            note_error(P, line, SAW_E_NOMEM, "%s:%d: out of memory", P->name, line);
+            return 1;
+        }
+        joined[a] = ' ';
+        memcpy(joined + a + 1, value, b);
+        joined[a + 1 + b] = '\0';
+        rv->val = joined;
+        return 1;
+    }
+    P->last_key = -1;
+    if (!*section) {
+        note_error(P, line, SAW_E_INVAL, "%s:%d: %s: key outside any [section]", P->name, line,
+                   name);
+        return 1;
+    }
+    if (!known_section(section, strlen(section))) {
+        note_error(P, line, SAW_E_INVAL, "%s:%d: [%s]: unknown section (known: " SECTION_LIST ")",
+                   P->name, line, section);
+        return 1;
+    }
+    int id = -1;
+    for (int k = 0; k < NKEYS; k++)
+        if (strcmp(KEYS[k].sec, section) == 0 && strcmp(KEYS[k].key, name) == 0)
+            id = k;
+    if (id < 0) {
+        char known[SAW_ERROR_MSG_MAX] = "";
+        for (int k = 0; k < NKEYS; k++)
+            if (strcmp(KEYS[k].sec, section) == 0) {
+                if (*known)
+                    strcat(known, ", ");
+                strcat(known, KEYS[k].key);
+            }
+        note_error(P, line, SAW_E_INVAL, "%s:%d: %s: unknown key in [%s] (known: %s)", P->name,
+                   line, name, section, known);
+        return 1;
+    }
+    if (P->r[id].line > 0) {
+        note_error(P, line, SAW_E_INVAL, "%s:%d: %s: duplicate key (first given on line %d)",
+                   P->name, line, name, P->r[id].line);
+        return 1;
+    }
+    P->r[id].val = strdup(value);
+    if (!P->r[id].val) {
+        note_error(P, line, SAW_E_NOMEM, "%s:%d: out of memory", P->name, line);
+        return 1;
+    }
+    P->r[id].line = line;
+    P->last_key = id;
+    return 1;
+}
+
+/* ---- pass 3: typed values ------------------------------------------------------------ */
+
+/* Strict number of s[0..len): leading/trailing blanks allowed, strtod must consume the
+ * rest. Returns 0 ok, 1 not a number, 2 not finite (nan, inf, overflow). */
+static int num_token(const char *s, size_t len, double *out)
+{
+    while (len > 0 && isspace((unsigned char)*s))
+        s++, len--;
+    while (len > 0 && isspace((unsigned char)s[len - 1]))
+        len--;
+    char buf[80];
+    if (len == 0 || len >= sizeof buf)
+        return 1;
+    memcpy(buf, s, len);
+    buf[len] = '\0';
+    char *end;
+    errno = 0;
+    double v = strtod(buf, &end);
+    if (end != buf + len)
+        return 1;
+    if (!isfinite(v))
+        return 2;
+    *out = v;
+    return 0;
+}
+
+/* Trimmed copy of s[0..len) for messages. */
+static const char *clip(const char *s, size_t len, char *buf, size_t size)
+{
+    while (len > 0 && isspace((unsigned char)*s))
+        s++, len--;
+    while (len > 0 && isspace((unsigned char)s[len - 1]))
+        len--;
+    if (len >= size)
+        len = size - 1;
+    memcpy(buf, s, len);
+    buf[len] = '\0';
+    return buf;
+}
+
+static int bad_number(const pstate *P, int id, const char *what, const char *s, size_t len,
+                      int why)
+{
+    char b[80];
+    clip(s, len, b, sizeof b);
+    if (why == 2)
+        return fail(P, id, "%smust be a finite number, got '%s'", what, b);
+    return fail(P, id, "%sexpected a number, got '%s'", what, b);
+}
+
+static int get_num(const pstate *P, int id, double *out)
+{
+    const char *v = P->r[id].val;
+    int why = num_token(v, strlen(v), out);
+    return why ? bad_number(P, id, "", v, strlen(v), why) : SAW_OK;
+}
+
+static int get_pos(const pstate *P, int id, double *out)
+{
+    int rc = get_num(P, id, out);
+    if (rc == SAW_OK && !(*out > 0))
+        return fail(P, id, "must be > 0, got %g", *out);
+    return rc;
+}
+
+/* Open chord-fraction interval (0, 1). */
+static int get_frac(const pstate *P, int id, double *out)
+{
+    int rc = get_num(P, id, out);
+    if (rc == SAW_OK && !(*out > 0 && *out < 1))
+        return fail(P, id, "must be a chord fraction in (0, 1), got %g", *out);
+    return rc;
+}
+
+static int get_range(const pstate *P, int id, double lo, double hi, double *out)
+{
+    int rc = get_num(P, id, out);
+    if (rc == SAW_OK && !(*out >= lo && *out <= hi))
+        return fail(P, id, "must be in [%g, %g], got %g", lo, hi, *out);
+    return rc;
+}
+
+static int get_int(const pstate *P, int id, int lo, int hi, int *out)
+{
+    const char *v = P->r[id].val;
+    char *end;
+    errno = 0;
+    long x = strtol(v, &end, 10);
+    while (*end && isspace((unsigned char)*end))
+        end++;
+    if (end == v || *end || errno == ERANGE || x < lo || x > hi)
+        return fail(P, id, "must be an integer in %d..%d, got '%s'", lo, hi, v);
+    *out = (int)x;
+    return SAW_OK;
+}
+
+/* A per-section value: one number (uniform), "root .. tip" (linear in eta at each beam's
+ * mid-point, eta = (i + 0.5)/n), or a comma list of exactly n numbers. */
+static int get_sections(const pstate *P, int id, int n, double out[])
+{
+    const char *v = P->r[id].val;
+    const char *dd = strstr(v, "..");
+    if (strchr(v, ',')) {
+        int count = 0;
+        const char *s = v;
+        for (;;) {
+            const char *comma = strchr(s, ',');
+            size_t len = comma ? (size_t)(comma - s) : strlen(s);
+            double x = 0;
+            int why = num_token(s, len, &x);
+            if (why) {
+                char what[48];
+                snprintf(what, sizeof what, "value %d of the list: ", count + 1);
+                return bad_number(P, id, what, s, len, why);
+            }
+            if (count < n)
+                out[count] = x;
+            count++;
+            if (!comma)
+                break;
+            s = comma + 1;
+        }
+        if (count != n)
+            return fail(P, id, "expected %d values (one per section, n_sections = %d), got %d",
+                        n, n, count);
+        return SAW_OK;
+    }
+    if (dd) {
+        double a, b;
+        int why = num_token(v, (size_t)(dd - v), &a);
+        if (why)
+            return bad_number(P, id, "root value of 'root .. tip': ", v, (size_t)(dd - v), why);
+        why = num_token(dd + 2, strlen(dd + 2), &b);
+        if (why)
+            return bad_number(P, id, "tip value of 'root .. tip': ", dd + 2, strlen(dd + 2),
+                              why);
+        for (int i = 0; i < n; i++)
+            out[i] = a + (b - a) * ((i + 0.5) / n);
+        return SAW_OK;
+    }
+    double x;
+    int rc = get_num(P, id, &x);
+    if (rc != SAW_OK)
+        return rc;
+    for (int i = 0; i < n; i++)
+        out[i] = x;
+    return SAW_OK;
+}
+
+static int sections_pos(const pstate *P, int id, int n, double out[])
+{
+    int rc = get_sections(P, id, n, out);
+    for (int i = 0; rc == SAW_OK && i < n; i++)
+        if (!(out[i] > 0))
+            return fail(P, id, "section %d: must be > 0, got %g", i + 1, out[i]);
+    return rc;
+}
+
+/* "15" or "13-15", 1-based within 1..n; stored 0-based inclusive. */
+static int get_range_sections(const pstate *P, int id, int n, int *first, int *last)
+{
+    const char *v = P->r[id].val;
+    char *end;
+    long a = strtol(v, &end, 10), b = a;
+    int ok = end != v && a >= 1;
+    const char *s = end;
+    while (*s == ' ' || *s == '\t')
+        s++;
+    if (ok && *s == '-') {
+        s++;
+        while (*s == ' ' || *s == '\t')
+            s++;
+        b = strtol(s, &end, 10);
+        ok = end != s && isdigit((unsigned char)*s) ? 1 : 0;
+        s = end;
+        while (*s == ' ' || *s == '\t')
+            s++;
+    }
+    if (!ok || *s || a > n || b > n || b < 1)
+        return fail(P, id,
+                    "expected a section number or range like 13-15 within 1..%d "
+                    "(n_sections), got '%s'",
+                    n, v);
+    if (a > b)
+        return fail(P, id, "range %ld-%ld is empty (first > last)", a, b);
+    *first = (int)a - 1;
+    *last = (int)b - 1;
+    return SAW_OK;
+}
+
+static int get_shape(const pstate *P, int id, int *out)
+{
+    *out = SAW_SHAPE_SMOOTH;
+    if (!given(P, id))
+        return SAW_OK;
+    const char *v = P->r[id].val;
+    if (strcmp(v, "smooth") == 0)
+        *out = SAW_SHAPE_SMOOTH;
+    else if (strcmp(v, "hinged") == 0)
+        *out = SAW_SHAPE_HINGED;
+    else
+        return fail(P, id, "must be smooth or hinged, got '%s'", v);
+    return SAW_OK;
+}
+
+/* Deflection limit: min in [-30, 0), max in (0, 30]. */
+static int get_limit(const pstate *P, int id, int is_max, double *out)
+{
+    *out = is_max ? DEF_LIMIT_DEG : -DEF_LIMIT_DEG;
+    if (!given(P, id))
+        return SAW_OK;
+    int rc = get_num(P, id, out);
+    if (rc == SAW_OK && is_max && !(*out > 0 && *out <= 30))
+        return fail(P, id, "must be in (0, 30] deg, got %g", *out);
+    if (rc == SAW_OK && !is_max && !(*out < 0 && *out >= -30))
+        return fail(P, id, "must be in [-30, 0) deg, got %g", *out);
+    return rc;
+}
+
+/* NACA designation check: 4-digit MPXX (P >= 1 when M > 0), 5-digit LPQXX (L 1-9, P 1-5,
+ * Q 0 or 1); XX >= 1; optional "-blunt". Writes the normalised spec to out. Returns 1 if
+ * the text starts with NACA (then *ok tells whether it is valid), 0 otherwise. */
+static int naca_spec(const char *v, char *out, size_t size, int *ok)
+{
+    if (strncasecmp(v, "NACA", 4) != 0)
+        return 0;
+    const char *d = v + 4;
+    size_t nd = 0;
+    while (isdigit((unsigned char)d[nd]))
+        nd++;
+    const char *rest = d + nd;
+    int blunt = strcasecmp(rest, "-blunt") == 0;
+    *ok = (nd == 4 || nd == 5) && (*rest == '\0' || blunt);
+    if (*ok && nd == 4)
+        *ok = (d[2] != '0' || d[3] != '0') && (d[0] == '0' || d[1] != '0');
+    if (*ok && nd == 5)
+        *ok = d[0] >= '1' && d[1] >= '1' && d[1] <= '5' && (d[2] == '0' || d[2] == '1') &&
+              (d[3] != '0' || d[4] != '0');
+    if (*ok)
+        snprintf(out, size, "NACA%.*s%s", (int)nd, d, blunt ? "-blunt" : "");
+    return 1;
+}
+
+static int get_airfoil(const pstate *P, const char *dir, char out[SAW_CONFIG_PATH_MAX])
+{
+    const char *v = P->r[P_AIRFOIL].val;
+    int ok = 0;
+    if (naca_spec(v, out, SAW_CONFIG_PATH_MAX, &ok)) {
+        if (!ok)
+            return fail(P, P_AIRFOIL,
+                        "expected NACA and 4 digits MPXX (P >= 1 if M > 0) or 5 digits LPQXX "
+                        "(L 1-9, P 1-5, Q 0/1), thickness XX >= 1, optional -blunt; got '%s'",
+                        v);
+        return SAW_OK;
+    }
+    if (!*v)
+        return fail(P, P_AIRFOIL, "expected a NACA designation or a Selig .dat path, got ''");
+    int n;
+    if (v[0] == '/' || !dir || !*dir)
+        n = snprintf(out, SAW_CONFIG_PATH_MAX, "%s", v);
+    else
+        n = snprintf(out, SAW_CONFIG_PATH_MAX, "%s/%s", dir, v);
+    if (n < 0 || n >= SAW_CONFIG_PATH_MAX)
+        return fail(P, P_AIRFOIL, "path longer than %d characters", SAW_CONFIG_PATH_MAX - 1);
+    FILE *fp = fopen(out, "rb");
+    if (!fp)
+        return fail(P, P_AIRFOIL,
+                    "not a NACA designation and cannot open '%s' as a Selig .dat file: %s", out,
+                    strerror(errno));
+    fclose(fp);
+    return SAW_OK;
+}
+
+/* Grid axis from its key (or its default spec), checked against [lo, hi] (inclusive when
+ * closed, else strict) with a message naming what the bounds are. */
+static int get_axis(const pstate *P, int id, const char *def, saw_axis *ax, double lo, double hi,
+                    int closed, const char *what)
+{
+    saw_error e;
+    const char *spec = given(P, id) ? P->r[id].val : def;
+    if (saw_config_parse_axis(ax, spec, KEYS[id].key, &e) != SAW_OK) {
+        /* e.msg is "key: reason"; put the file and line in front. */
+        if (given(P, id))
+            return saw_error_set(P->err, SAW_E_INVAL, "%s:%d: %s", P->name, P->r[id].line,
+                                 e.msg);
+        return saw_error_set(P->err, SAW_E_INVAL, "%s: [grid] %s", P->name, e.msg);
+    }
+    for (int i = 0; i < ax->n; i++) {
+        double x = ax->v[i];
+        int in = closed ? (x >= lo && x <= hi) : (x > lo && x < hi);
+        if (!in)
+            return fail(P, id, "breakpoint %g outside %s %c%g, %g%c%s", x, what,
+                        closed ? '[' : '(', lo, hi, closed ? ']' : ')',
+                        given(P, id) ? "" : " (default axis; give the key)");
+    }
+    return SAW_OK;
+}
+
+static int fill(pstate *P, const char *dir, saw_wing *w)
+{
+    int rc;
+#define TRY(x)                                                                                 \
+    do {                                                                                       \
+        if ((rc = (x)) != SAW_OK)                                                              \
+            return rc;                                                                         \
+    } while (0)
+
+    for (int k = 0; k < NKEYS; k++)
+        if (KEYS[k].required && !given(P, k))
+            return saw_error_set(P->err, SAW_E_INVAL, "%s: [%s] %s: missing", P->name,
+                                 KEYS[k].sec, KEYS[k].key);
+
+    /* [planform] */
+    TRY(get_pos(P, P_SEMI_SPAN, &w->semi_span_m));
+    TRY(get_pos(P, P_ROOT_CHORD, &w->root_chord_m));
+    TRY(get_pos(P, P_TIP_CHORD, &w->tip_chord_m));
+    TRY(get_num(P, P_SWEEP, &w->sweep_deg));
+    if (!(w->sweep_deg >= -60 && w->sweep_deg <= 60))
+        return fail(P, P_SWEEP, "must be in [-60, 60] deg, got %g", w->sweep_deg);
+    TRY(get_frac(P, P_EA_XC, &w->ea_xc));
+    TRY(get_frac(P, P_MASS_XC, &w->mass_axis_xc));
+    TRY(get_airfoil(P, dir, w->airfoil));
+
+    /* [structure] */
+    w->n_sections = DEF_N_SECTIONS;
+    if (given(P, S_N))
+        TRY(get_int(P, S_N, 1, SAW_CONFIG_MAX_SECTIONS, &w->n_sections));
+    int n = w->n_sections;
+    TRY(sections_pos(P, S_EI, n, w->EI));
+    TRY(sections_pos(P, S_GJ, n, w->GJ));
+    TRY(get_sections(P, S_K, n, w->K));
+    for (int i = 0; i < n; i++)
+        if (!(w->K[i] * w->K[i] < w->EI[i] * w->GJ[i])) /* positive-definite law, eq. (1) */
+            return fail(P, S_K, "section %d: K^2 must be < EI*GJ, got K = %g with EI*GJ = %g",
+                        i + 1, w->K[i], w->EI[i] * w->GJ[i]);
+    TRY(sections_pos(P, S_M, n, w->m));
+    TRY(sections_pos(P, S_IP, n, w->Ip));
+    double cosL = cos(w->sweep_deg * DEG);
+    if (given(P, S_XA))
+        TRY(get_sections(P, S_XA, n, w->x_alpha));
+    for (int i = 0; i < n; i++) {
+        /* chord normal to the EA at the beam's mid-span (DESIGN.md §5, sections normal to EA) */
+        double cn = saw_config_chord_at(w, (i + 0.5) / n) * cosL;
+        if (!given(P, S_XA))
+            w->x_alpha[i] = (w->mass_axis_xc - w->ea_xc) * cn;
+        double xc = w->ea_xc + w->x_alpha[i] / cn;
+        if (!(xc > 0 && xc < 1))
+            return fail(P, given(P, S_XA) ? S_XA : P_MASS_XC,
+                        "section %d: mass axis at %g of the normal chord, outside (0, 1)", i + 1,
+                        xc);
+        /* Ip is about the EA: Ip = I_cg + m x_alpha^2 (parallel axes), so the section mass
+         * matrix [m, m x_a; m x_a, Ip] is positive definite only if Ip > m x_alpha^2. */
+        double mx2 = w->m[i] * w->x_alpha[i] * w->x_alpha[i];
+        if (!(w->Ip[i] > mx2))
+            return fail(P, S_IP,
+                        "section %d: must exceed m*x_alpha^2 = %g (Ip is about the EA), got %g",
+                        i + 1, mx2, w->Ip[i]);
+    }
+
+    /* [controls] */
+    TRY(get_range_sections(P, C_TE_SEC, n, &w->te_first, &w->te_last));
+    TRY(get_range_sections(P, C_LE_SEC, n, &w->le_first, &w->le_last));
+    TRY(get_frac(P, C_TE_HINGE, &w->te_hinge_xc));
+    TRY(get_frac(P, C_LE_HINGE, &w->le_hinge_xc));
+    if (!(w->le_hinge_xc < w->te_hinge_xc))
+        return fail(P, C_LE_HINGE, "must be < te_hinge_xc = %g, got %g", w->te_hinge_xc,
+                    w->le_hinge_xc);
+    TRY(get_shape(P, C_TE_SHAPE, &w->te_shape));
+    TRY(get_shape(P, C_LE_SHAPE, &w->le_shape));
+    TRY(get_limit(P, C_TE_MIN, 0, &w->te_min_deg));
+    TRY(get_limit(P, C_TE_MAX, 1, &w->te_max_deg));
+    TRY(get_limit(P, C_LE_MIN, 0, &w->le_min_deg));
+    TRY(get_limit(P, C_LE_MAX, 1, &w->le_max_deg));
+
+    /* [aircraft] */
+    TRY(get_pos(P, A_MASS, &w->mass_kg));
+    TRY(get_pos(P, A_IXX, &w->Ixx_kgm2));
+    TRY(get_pos(P, A_IZZ, &w->Izz_kgm2));
+    TRY(get_num(P, A_IXZ, &w->Ixz_kgm2));
+    if (!(w->Ixz_kgm2 * w->Ixz_kgm2 < w->Ixx_kgm2 * w->Izz_kgm2))
+        return fail(P, A_IXZ, "Ixz^2 must be < Ixx*Izz = %g (positive-definite inertia), got %g",
+                    w->Ixx_kgm2 * w->Izz_kgm2, w->Ixz_kgm2);
+    TRY(get_pos(P, A_S, &w->S_m2));
+    TRY(get_pos(P, A_B, &w->b_m));
+
+    /* [atmosphere]: exactly one of the two */
+    if (given(P, M_RHO) && given(P, M_ALT)) {
+        int later = P->r[M_RHO].line > P->r[M_ALT].line ? M_RHO : M_ALT;
+        int other = later == M_RHO ? M_ALT : M_RHO;
+        return fail(P, later, "give either density_kg_m3 or altitude_m, not both (%s is on line %d)",
+                    KEYS[other].key, P->r[other].line);
+    }
+    if (given(P, M_RHO)) {
+        TRY(get_num(P, M_RHO, &w->rho_kg_m3));
+        if (!(w->rho_kg_m3 > 0 && w->rho_kg_m3 <= 2))
+            return fail(P, M_RHO, "must be in (0, 2] kg/m^3, got %g", w->rho_kg_m3);
+        w->altitude_m = NAN;
+    } else if (given(P, M_ALT)) {
+        TRY(get_range(P, M_ALT, -500, 11000, &w->altitude_m));
+        w->rho_kg_m3 = saw_config_isa_density(w->altitude_m);
+    } else {
+        return saw_error_set(P->err, SAW_E_INVAL,
+                             "%s: [atmosphere] density_kg_m3: missing (or give altitude_m)",
+                             P->name);
+    }
+
+    /* [solver] */
+    w->method = SAW_METHOD_NEWTON;
+    if (given(P, V_METHOD)) {
+        const char *v = P->r[V_METHOD].val;
+        if (strcmp(v, "newton") == 0)
+            w->method = SAW_METHOD_NEWTON;
+        else if (strcmp(v, "fixed-point") == 0)
+            w->method = SAW_METHOD_FIXED_POINT;
+        else
+            return fail(P, V_METHOD, "must be newton or fixed-point, got '%s'", v);
+    }
+    w->tol = DEF_TOL;
+    if (given(P, V_TOL))
+        TRY(get_range(P, V_TOL, 1e-15, 1e-2, &w->tol));
+    w->max_iter = DEF_MAX_ITER;
+    if (given(P, V_MAXIT))
+        TRY(get_int(P, V_MAXIT, 1, 10000, &w->max_iter));
+    w->panels = DEF_PANELS;
+    if (given(P, V_PANELS)) {
+        TRY(get_int(P, V_PANELS, 40, 1000, &w->panels));
+        if (w->panels % 2)
+            return fail(P, V_PANELS, "must be even, got %d", w->panels);
+    }
+    w->cl_max = INFINITY;
+    if (given(P, V_CLMAX))
+        TRY(get_pos(P, V_CLMAX, &w->cl_max));
+    w->v_max_m_s = DEF_V_MAX;
+    if (given(P, V_VMAX)) {
+        TRY(get_pos(P, V_VMAX, &w->v_max_m_s));
+        if (w->v_max_m_s > 340)
+            return fail(P, V_VMAX, "must be <= 340 m/s (incompressible model), got %g",
+                        w->v_max_m_s);
+    }
+
+    /* [grid] */
+    TRY(get_axis(P, G_TEF, DEF_TEF, &w->tef_deg, w->te_min_deg, w->te_max_deg, 1,
+                 "the TE deflection limits"));
+    TRY(get_axis(P, G_LEF, DEF_LEF, &w->lef_deg, w->le_min_deg, w->le_max_deg, 1,
+                 "the LE deflection limits"));
+    TRY(get_axis(P, G_ALPHA, DEF_ALPHA, &w->alpha_deg, -30, 30, 0, "the allowed range"));
+    TRY(get_axis(P, G_SPEED, DEF_SPEED, &w->speed_m_s, 0, INFINITY, 0, "the allowed range"));
+#undef TRY
+    return SAW_OK;
+}
+
+/* ---- public -------------------------------------------------------------------------- */
+
+static int parse_impl(saw_wing *w, const char *text, const char *name, const char *path,
+                      const char *dir, saw_error *err)
+{
+    memset(w, 0, sizeof *w);
+    saw_error_clear(err);
+    saw_error local;
+    if (!err)
+        err = &local;
+    pstate P = {.name = name, .last_key = -1, .err_line = INT_MAX, .err = err};
+    saw_wing *tmp = calloc(1, sizeof *tmp);
+    int rc = SAW_OK;
+    if (!tmp) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", name);
+        goto out;
+    }
+    rc = scan_lines(&P, text);
+    if (rc != SAW_OK)
+        goto out;
+    int bad = ini_parse_string(text, on_pair, &P);
+    if (bad > 0)
+        note_error(&P, bad, SAW_E_INVAL, "%s:%d: syntax error (libinih)", name, bad);
+    else if (bad < 0)
+        note_error(&P, 0, SAW_E_NOMEM, "%s: libinih failed (%d)", name, bad);
+    if (P.err_line != INT_MAX) {
+        rc = err->code;
+        goto out;
+    }
+    rc = fill(&P, dir, tmp);
+    if (rc != SAW_OK)
+        goto out;
+    snprintf(tmp->path, sizeof tmp->path, "%s", path);
+    tmp->text = strdup(text);
+    if (!tmp->text) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", name);
+        goto out;
+    }
+    *w = *tmp;
+out:
+    for (int k = 0; k < NKEYS; k++)
+        free(P.r[k].val);
+    free(P.ev_line);
+    free(P.ev_cont);
+    free(tmp);
+    return rc;
+}
+
+int saw_config_parse(saw_wing *w, const char *text, const char *name, saw_error *err)
+{
+    return parse_impl(w, text, name ? name : "<string>", "", "", err);
+}
+
+int saw_config_load(saw_wing *w, const char *path, saw_error *err)
+{
+    memset(w, 0, sizeof *w);
+    if (strlen(path) >= SAW_CONFIG_PATH_MAX)
+        return saw_error_set(err, SAW_E_INVAL, "%s: path too long", path);
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return saw_error_set(err, SAW_E_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 8192, len = 0;
+    char *text = malloc(cap);
+    for (;;) {
+        if (!text) {
+            fclose(fp);
+            return saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", path);
+        }
+        len += fread(text + len, 1, cap - 1 - len, fp);
+        if (len < cap - 1)
+            break;
+        cap *= 2;
+        char *bigger = realloc(text, cap);
+        if (!bigger)
+            free(text);
+        text = bigger;
+    }
+    int rerr = ferror(fp);
+    fclose(fp);
+    if (rerr) {
+        free(text);
+        return saw_error_set(err, SAW_E_IO, "%s: read error", path);
+    }
+    text[len] = '\0';
+    if (strlen(text) != len) {
+        free(text);
+        return saw_error_set(err, SAW_E_INVAL, "%s: contains a NUL byte (not a text file)",
+                             path);
+    }
+    /* relative airfoil paths resolve against the config's folder */
+    char dir[SAW_CONFIG_PATH_MAX];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        *(slash == dir ? slash + 1 : slash) = '\0';
+    else
+        dir[0] = '\0';
+    int rc = parse_impl(w, text, path, path, dir, err);
+    free(text);
+    return rc;
+}
+
+void saw_config_free(saw_wing *w)
+{
+    if (!w)
+        return;
+    free(w->text);
+    w->text = NULL;
+}
+
+/* SHA-256 of a byte string as lowercase hex. */
+static void sha256_hex(const void *data, size_t len, char hex[65])
+{
+    struct sha256_ctx ctx;
+    uint8_t d[SHA256_DIGEST_SIZE];
+    sha256_init(&ctx);
+    sha256_update(&ctx, len, data);
+    sha256_digest(&ctx, sizeof d, d);
+    for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
+        snprintf(hex + 2 * i, 3, "%02x", d[i]);
+}
+
+/* Hash of a file's content ("unreadable" if it cannot be read: the hash then differs from
+ * any readable state, which marks tables stale rather than silently matching). */
+static void file_sha256(const char *path, char hex[65])
+{
+    snprintf(hex, 65, "unreadable");
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return;
+    struct sha256_ctx ctx;
+    sha256_init(&ctx);
+    uint8_t buf[4096];
+    size_t k;
+    while ((k = fread(buf, 1, sizeof buf, fp)) > 0)
+        sha256_update(&ctx, k, buf);
+    int bad = ferror(fp);
+    fclose(fp);
+    if (bad)
+        return;
+    uint8_t d[SHA256_DIGEST_SIZE];
+    sha256_digest(&ctx, sizeof d, d);
+    for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
+        snprintf(hex + 2 * i, 3, "%02x", d[i]);
+}
+
+/* %.17g with -0 written as 0, so that equal values give equal text. */
+static void put_num(FILE *f, double x) { fprintf(f, "%.17g", x == 0 ? 0.0 : x); }
+
+static void put_scalar(FILE *f, const char *key, double x)
+{
+    fprintf(f, "%s = ", key);
+    put_num(f, x);
+    fputc('\n', f);
+}
+
+static void put_array(FILE *f, const char *key, const double *v, int n)
+{
+    fprintf(f, "%s = ", key);
+    for (int i = 0; i < n; i++) {
+        if (i)
+            fputs(", ", f);
+        put_num(f, v[i]);
+    }
+    fputc('\n', f);
+}
+
+static const char *shape_name(int s) { return s == SAW_SHAPE_HINGED ? "hinged" : "smooth"; }
+
+/* Physics only: the file's path, comments, key order and the way a value was written
+ * (taper / list / altitude vs density) do not appear; a .dat airfoil enters by the SHA-256
+ * of its content, not its path. */
+char *saw_config_canonical(const saw_wing *w)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    int n = w->n_sections;
+    fputs("saw_config_version = 1\n", f);
+    put_scalar(f, "planform.semi_span_m", w->semi_span_m);
+    put_scalar(f, "planform.root_chord_m", w->root_chord_m);
+    put_scalar(f, "planform.tip_chord_m", w->tip_chord_m);
+    put_scalar(f, "planform.sweep_deg", w->sweep_deg);
+    put_scalar(f, "planform.ea_xc", w->ea_xc);
+    put_scalar(f, "planform.mass_axis_xc", w->mass_axis_xc);
+    if (strncmp(w->airfoil, "NACA", 4) == 0) {
+        fprintf(f, "planform.airfoil = %s\n", w->airfoil);
+    } else {
+        char hex[65];
+        file_sha256(w->airfoil, hex);
+        fprintf(f, "planform.airfoil = dat-sha256:%s\n", hex);
+    }
+    fprintf(f, "structure.n_sections = %d\n", n);
+    put_array(f, "structure.EI_Nm2", w->EI, n);
+    put_array(f, "structure.GJ_Nm2", w->GJ, n);
+    put_array(f, "structure.K_Nm2", w->K, n);
+    put_array(f, "structure.m_kg_m", w->m, n);
+    put_array(f, "structure.Ip_kgm", w->Ip, n);
+    put_array(f, "structure.x_alpha_m", w->x_alpha, n);
+    fprintf(f, "controls.te_sections = %d-%d\n", w->te_first + 1, w->te_last + 1);
+    fprintf(f, "controls.le_sections = %d-%d\n", w->le_first + 1, w->le_last + 1);
+    put_scalar(f, "controls.te_hinge_xc", w->te_hinge_xc);
+    put_scalar(f, "controls.le_hinge_xc", w->le_hinge_xc);
+    fprintf(f, "controls.te_shape = %s\n", shape_name(w->te_shape));
+    fprintf(f, "controls.le_shape = %s\n", shape_name(w->le_shape));
+    put_scalar(f, "controls.te_min_deg", w->te_min_deg);
+    put_scalar(f, "controls.te_max_deg", w->te_max_deg);
+    put_scalar(f, "controls.le_min_deg", w->le_min_deg);
+    put_scalar(f, "controls.le_max_deg", w->le_max_deg);
+    put_scalar(f, "aircraft.mass_kg", w->mass_kg);
+    put_scalar(f, "aircraft.Ixx_kgm2", w->Ixx_kgm2);
+    put_scalar(f, "aircraft.Izz_kgm2", w->Izz_kgm2);
+    put_scalar(f, "aircraft.Ixz_kgm2", w->Ixz_kgm2);
+    put_scalar(f, "aircraft.S_m2", w->S_m2);
+    put_scalar(f, "aircraft.b_m", w->b_m);
+    put_scalar(f, "atmosphere.density_kg_m3", w->rho_kg_m3);
+    fprintf(f, "solver.method = %s\n",
+            w->method == SAW_METHOD_FIXED_POINT ? "fixed-point" : "newton");
+    put_scalar(f, "solver.tol", w->tol);
+    fprintf(f, "solver.max_iter = %d\n", w->max_iter);
+    fprintf(f, "solver.panels = %d\n", w->panels);
+    put_scalar(f, "solver.cl_max", w->cl_max);
+    put_scalar(f, "solver.v_max_m_s", w->v_max_m_s);
+    put_array(f, "grid.tef_deg", w->tef_deg.v, w->tef_deg.n);
+    put_array(f, "grid.lef_deg", w->lef_deg.v, w->lef_deg.n);
+    put_array(f, "grid.alpha_deg", w->alpha_deg.v, w->alpha_deg.n);
+    put_array(f, "grid.speed_m_s", w->speed_m_s.v, w->speed_m_s.n);
+    int bad = ferror(f);
+    if (fclose(f) != 0 || bad) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
+
+int saw_config_hash(const saw_wing *w, char hex[65], saw_error *err)
+{
+    char *c = saw_config_canonical(w);
+    if (!c)
+        return saw_error_set(err, SAW_E_NOMEM, "config hash: out of memory");
+    sha256_hex(c, strlen(c), hex);
+    free(c);
+    return SAW_OK;
+}
+
+int saw_config_parse_axis(saw_axis *ax, const char *spec, const char *name, saw_error *err)
+{
+    while (*spec && isspace((unsigned char)*spec))
+        spec++;
+    size_t len = strlen(spec);
+    while (len > 0 && isspace((unsigned char)spec[len - 1]))
+        len--;
+    saw_axis a;
+    a.n = 0;
+    if (len == 0)
+        return saw_error_set(err, SAW_E_INVAL, "%s: empty axis", name);
+    if (len >= sizeof a.spec)
+        return saw_error_set(err, SAW_E_INVAL, "%s: axis longer than %d characters", name,
+                             (int)sizeof a.spec - 1);
+    memcpy(a.spec, spec, len);
+    a.spec[len] = '\0';
+    const char *s = a.spec;
+    char tok[80];
+    if (strchr(s, ':')) {
+        const char *c1 = strchr(s, ':'), *c2 = strchr(c1 + 1, ':');
+        if (!c2 || strchr(c2 + 1, ':'))
+            return saw_error_set(err, SAW_E_INVAL, "%s: expected start:step:stop, got '%s'",
+                                 name, s);
+        double x0, dx, x1;
+        const char *part[3] = {s, c1 + 1, c2 + 1};
+        size_t plen[3] = {(size_t)(c1 - s), (size_t)(c2 - c1 - 1), strlen(c2 + 1)};
+        double *dst[3] = {&x0, &dx, &x1};
+        static const char *const what[3] = {"start", "step", "stop"};
+        for (int k = 0; k < 3; k++) {
+            int why = num_token(part[k], plen[k], dst[k]);
+            if (why)
+                return saw_error_set(err, SAW_E_INVAL, "%s: %s of start:step:stop: %s, got '%s'",
+                                     name, what[k],
+                                     why == 2 ? "must be a finite number" : "expected a number",
+                                     clip(part[k], plen[k], tok, sizeof tok));
+        }
+        if (!(dx > 0))
+            return saw_error_set(err, SAW_E_INVAL, "%s: step must be > 0, got %g", name, dx);
+        if (x1 < x0)
+            return saw_error_set(err, SAW_E_INVAL, "%s: empty axis: stop %g < start %g", name,
+                                 x1, x0);
+        /* The count must be whole up to round-off (0:0.1:1 gives 9.999999999999998...):
+         * a stop that is not on the grid would leave the table short of the range asked. */
+        double r = (x1 - x0) / dx;
+        double k = floor(r + 0.5);
+        if (fabs(r - k) > 1e-9 * fmax(1.0, r))
+            return saw_error_set(err, SAW_E_INVAL,
+                                 "%s: (stop - start)/step = %.10g is not a whole number; stop "
+                                 "must be start + k*step",
+                                 name, r);
+        if (k + 1 > SAW_CONFIG_MAX_AXIS)
+            return saw_error_set(err, SAW_E_INVAL, "%s: %.0f breakpoints, at most %d", name,
+                                 k + 1, SAW_CONFIG_MAX_AXIS);
+        a.n = (int)k + 1;
+        for (int i = 0; i < a.n; i++)
+            a.v[i] = x0 + i * dx;
+        a.v[a.n - 1] = x1; /* exact end point, free of accumulated round-off */
+        for (int i = 1; i < a.n; i++)
+            if (!(a.v[i] > a.v[i - 1]))
+                return saw_error_set(err, SAW_E_INVAL,
+                                     "%s: step %g too small to separate breakpoints near %g",
+                                     name, dx, a.v[i]);
+    } else {
+        for (;;) {
+            const char *comma = strchr(s, ',');
+            size_t l = comma ? (size_t)(comma - s) : strlen(s);
+            double x = 0;
+            int why = num_token(s, l, &x);
+            if (why)
+                return saw_error_set(err, SAW_E_INVAL, "%s: value %d of the list: %s, got '%s'",
+                                     name, a.n + 1,
+                                     why == 2 ? "must be a finite number" : "expected a number",
+                                     clip(s, l, tok, sizeof tok));
+            if (a.n == SAW_CONFIG_MAX_AXIS)
+                return saw_error_set(err, SAW_E_INVAL, "%s: more than %d breakpoints", name,
+                                     SAW_CONFIG_MAX_AXIS);
+            if (a.n > 0 && !(x > a.v[a.n - 1]))
+                return saw_error_set(err, SAW_E_INVAL,
+                                     "%s: not strictly increasing: value %d (%g) after %g",
+                                     name, a.n + 1, x, a.v[a.n - 1]);
+            a.v[a.n++] = x;
+            if (!comma)
+                break;
+            s = comma + 1;
+        }
+    }
+    *ax = a;
+    return SAW_OK;
+}
+
+double saw_config_ea_length(const saw_wing *w)
+{
+    return w->semi_span_m / cos(w->sweep_deg * DEG);
+}
+
+double saw_config_section_length(const saw_wing *w)
+{
+    return saw_config_ea_length(w) / w->n_sections;
+}
+
+double saw_config_chord_at(const saw_wing *w, double eta)
+{
+    return w->root_chord_m + (w->tip_chord_m - w->root_chord_m) * eta;
+}
+
+/* ISA troposphere (ISO 2533:1975; U.S. Standard Atmosphere 1976 eq. 33): T = T0 - L H with
+ * H the geopotential altitude, rho = rho0 (T/T0)^(g0/(R L) - 1). Geometric h converts to
+ * H = r0 h / (r0 + h), r0 = 6356766 m. */
+double saw_config_isa_density(double h_m)
+{
+    const double T0 = 288.15, L = 0.0065, g0 = 9.80665, R = 287.05287, rho0 = 1.225,
+                 r0 = 6356766.0;
+    double H = r0 * h_m / (r0 + h_m);
+    return rho0 * pow(1.0 - L * H / T0, g0 / (R * L) - 1.0);
+}
