@@ -38,6 +38,8 @@
  */
 #include "saw/beam.h"
 
+#include "saw/config.h"
+
 #include <assert.h>
 #include <lapacke.h>
 #include <math.h>
@@ -243,6 +245,29 @@ int saw_beam_create(saw_beam **out, const saw_beam_props *p, saw_error *err)
     return SAW_OK;
 }
 
+int saw_beam_create_from_wing(saw_beam **out, const saw_wing *w, saw_error *err)
+{
+    if (!out)
+        return saw_error_set(err, SAW_E_INVAL, "beam: out: NULL");
+    *out = NULL;
+    if (!w)
+        return saw_error_set(err, SAW_E_INVAL, "beam: wing: NULL");
+    const int n = w->n_sections;
+    if (n < 1 || n > SAW_CONFIG_MAX_SECTIONS)
+        return saw_error_set(err, SAW_E_INVAL, "%s: structure: n_sections: must be in 1..%d, got %d",
+                             w->path[0] ? w->path : "wing", SAW_CONFIG_MAX_SECTIONS, n);
+    /* n beams of equal length along the swept EA (config.h geometry conventions). */
+    double L[SAW_CONFIG_MAX_SECTIONS];
+    const double Le = saw_config_section_length(w);
+    for (int e = 0; e < n; e++)
+        L[e] = Le;
+    const saw_beam_props p = {n, L, w->EI, w->GJ, w->K, w->m, w->Ip, w->x_alpha};
+    int rc = saw_beam_create(out, &p, err);
+    if (rc)
+        saw_error_prefix(err, "%s", w->path[0] ? w->path : "wing");
+    return rc;
+}
+
 int saw_beam_ndof(const saw_beam *b)
 {
     return b->ndof;
@@ -322,32 +347,40 @@ int saw_beam_modes(const saw_beam *b, int count, double *freq_hz, double *shapes
         free(lam);
         return saw_error_set(err, SAW_E_NOMEM, "beam modes: out of memory (%d dofs)", nd);
     }
-    memcpy(A, b->Kmat, nn * sizeof *A);
-    memcpy(B, b->Mmat, nn * sizeof *B);
-    /* itype 1: K phi = lambda M phi; eigenvectors come back M-orthonormal (Z^T M Z = I). */
+    /* Solve the inverse pencil M phi = mu K phi, mu = 1/omega^2 (itype 1, B = K). The
+     * reduction to standard form makes eigenvalue errors ~ eps * the largest eigenvalue; with
+     * mu that is eps / omega_1^2, so the low modes we want come out to round-off, whereas
+     * K phi = omega^2 M phi would give them only ~eps omega_max^2 (about 1e-10 relative for
+     * 15 beams). Eigenvectors come back K-orthonormal, phi^T K phi = 1, hence
+     * phi^T M phi = mu: dividing by sqrt(mu) mass-normalises them. */
+    memcpy(A, b->Mmat, nn * sizeof *A);
+    memcpy(B, b->Kmat, nn * sizeof *B);
     lapack_int info =
         LAPACKE_dsygvd(LAPACK_COL_MAJOR, 1, shapes ? 'V' : 'N', 'U', nd, A, nd, B, nd, lam);
     int rc = SAW_OK;
     if (info != 0) {
         rc = saw_error_set(err, info > nd ? SAW_E_SINGULAR : SAW_E_NOCONV,
                            "beam modes: dsygvd failed (info %d): %s", (int)info,
-                           info > nd ? "mass matrix not positive definite" : "eigensolver did not converge");
-    } else if (!(lam[0] > 0.0)) {
-        rc = saw_error_set(err, SAW_E_SINGULAR, "beam modes: non-positive eigenvalue %g [rad^2/s^2]", lam[0]);
+                           info > nd ? "stiffness matrix not positive definite" : "eigensolver did not converge");
+    } else if (!(lam[nd - count] > 0.0)) {
+        rc = saw_error_set(err, SAW_E_SINGULAR, "beam modes: non-positive inverse eigenvalue %g [s^2/rad^2]",
+                           lam[nd - count]);
     } else {
         for (int k = 0; k < count; k++) {
-            freq_hz[k] = sqrt(lam[k]) / (2.0 * M_PI);
+            const int src = nd - 1 - k; /* mu ascending: the largest mu is the lowest mode */
+            freq_hz[k] = 1.0 / (2.0 * M_PI * sqrt(lam[src]));
             if (!shapes)
                 continue;
-            /* Fix the arbitrary sign: the largest-magnitude entry is positive. */
-            const double *z = A + (size_t)k * nd;
+            /* Mass-normalise and fix the arbitrary sign: the largest-magnitude entry is
+             * positive. */
+            const double *z = A + (size_t)src * nd;
             int imax = 0;
             for (int i = 1; i < nd; i++)
                 if (fabs(z[i]) > fabs(z[imax]))
                     imax = i;
-            const double sg = z[imax] < 0.0 ? -1.0 : 1.0;
+            const double sc = (z[imax] < 0.0 ? -1.0 : 1.0) / sqrt(lam[src]);
             for (int i = 0; i < nd; i++)
-                shapes[i + (size_t)k * nd] = sg * z[i];
+                shapes[i + (size_t)k * nd] = sc * z[i];
         }
     }
     free(A);

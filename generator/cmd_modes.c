@@ -1,12 +1,199 @@
-/* cmd_modes.c -- saw-gen modes (under construction). */
+/*
+ * cmd_modes.c -- saw-gen modes: natural frequencies and mode shapes of the wing box
+ * (DESIGN.md §3): the first N modes of the root-clamped coupled beams of a config, each with
+ * its dominant character and the tip amplitudes of its mass-normalised shape.
+ *
+ * Character by kinetic energy: of phi^T M phi = 1, the bending (w, w' dofs) part E_b and
+ * the torsion (theta dofs) part E_t (the remainder is their m x_alpha coupling). A mode is
+ * "bending" when E_b / (E_b + E_t) >= 0.8, "torsion" when <= 0.2, else "coupled".
+ */
+#include <getopt.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "cmd.h"
+#include "saw/beam.h"
+#include "saw/cli.h"
+#include "saw/config.h"
+
+#define DEFAULT_CONFIG "tables/default.ini"
+#define DEFAULT_COUNT 6
+#define CHAR_FRACTION 0.8 /* [-] kinetic-energy share that names a mode's character */
+
+static void help(FILE *f)
+{
+    fprintf(f,
+            "usage: saw-gen modes [--config F] [--count N] [--json]\n"
+            "\n"
+            "Natural frequencies [Hz] and mode shapes of the root-clamped wing box (K phi = w^2 M phi).\n"
+            "Per mode: frequency, character (bending / torsion / coupled: kinetic-energy share of the\n"
+            "w,w' vs theta dofs >= %.0f %%), that share, and the tip amplitudes of the mass-normalised\n"
+            "shape (phi^T M phi = 1, modal coordinate in sqrt(kg) m): w [1/sqrt(kg)] (+ up) and\n"
+            "theta [1/(m sqrt(kg))] (+ nose up); sign: the largest entry of the shape is positive.\n"
+            "\n"
+            "options:\n"
+            "  --config F   wing configuration (INI)                   [default " DEFAULT_CONFIG "]\n"
+            "  --count N    number of modes, 1 .. 3 n_sections          [default %d]\n"
+            "  --json       machine-readable output on stdout           [default: a text table]\n"
+            "  --help       this text\n"
+            "\n"
+            "exit status: 0 ok, 1 eigen-solution failed, 2 bad usage or input\n",
+            100 * CHAR_FRACTION, DEFAULT_COUNT);
+}
+
+static const char *character(const double split[3], double *fb)
+{
+    const double den = split[0] + split[1];
+    *fb = den > 0 ? split[0] / den : 0.5;
+    return *fb >= CHAR_FRACTION ? "bending" : *fb <= 1 - CHAR_FRACTION ? "torsion" : "coupled";
+}
+
+/* Print a string as a JSON string literal (paths may hold quotes or backslashes). */
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        const unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
+        else
+            fputc(c, f);
+    }
+    fputc('"', f);
+}
 
 int saw_gen_cmd_modes(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "saw-gen modes: not built yet\n");
-    return 2;
+    static const struct option opts[] = {
+        {"config", required_argument, NULL, 'c'},
+        {"count", required_argument, NULL, 'n'},
+        {"json", no_argument, NULL, 'j'},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    const char *cfg = DEFAULT_CONFIG;
+    int count = DEFAULT_COUNT, json = 0, c;
+    saw_error err;
+    saw_error_clear(&err);
+    opterr = 0; /* report bad flags ourselves, on one line */
+    optind = 1;
+    while ((c = getopt_long(argc, argv, ":", opts, NULL)) != -1) {
+        switch (c) {
+        case 'c':
+            cfg = optarg;
+            break;
+        case 'n':
+            if (saw_cli_int("--count", optarg, &count, &err)) {
+                fprintf(stderr, "saw-gen modes: %s\n", err.msg);
+                return 2;
+            }
+            if (count < 1) {
+                fprintf(stderr, "saw-gen modes: --count: must be >= 1, got %d\n", count);
+                return 2;
+            }
+            break;
+        case 'j':
+            json = 1;
+            break;
+        case 'h':
+            help(stdout);
+            return 0;
+        case ':':
+            fprintf(stderr, "saw-gen modes: %s: needs a value (see saw-gen modes --help)\n", argv[optind - 1]);
+            return 2;
+        default:
+            fprintf(stderr, "saw-gen modes: unknown option '%s' (see saw-gen modes --help)\n", argv[optind - 1]);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "saw-gen modes: unexpected argument '%s' (see saw-gen modes --help)\n", argv[optind]);
+        return 2;
+    }
+
+    saw_wing *w = calloc(1, sizeof *w); /* large (table axes): keep it off the stack */
+    if (!w) {
+        fprintf(stderr, "saw-gen modes: out of memory\n");
+        return 1;
+    }
+    int rc = saw_config_load(w, cfg, &err);
+    if (rc) {
+        fprintf(stderr, "saw-gen modes: %s\n", err.msg);
+        free(w);
+        return rc == SAW_E_NOMEM ? 1 : 2;
+    }
+    char hex[65] = "";
+    saw_beam *b = NULL;
+    double *freq = NULL, *shapes = NULL;
+    int status = 0;
+    if ((rc = saw_config_hash(w, hex, &err)) || (rc = saw_beam_create_from_wing(&b, w, &err))) {
+        status = rc == SAW_E_INVAL ? 2 : 1;
+        goto done;
+    }
+    const int nd = saw_beam_ndof(b), n = saw_beam_nel(b);
+    if (count > nd) {
+        rc = saw_error_set(&err, SAW_E_INVAL, "--count: must be <= %d (3 x %d beams), got %d", nd, n, count);
+        status = 2;
+        goto done;
+    }
+    freq = malloc((size_t)count * sizeof *freq);
+    shapes = malloc((size_t)count * (size_t)nd * sizeof *shapes);
+    if (!freq || !shapes) {
+        rc = saw_error_set(&err, SAW_E_NOMEM, "out of memory");
+        status = 1;
+        goto done;
+    }
+    if ((rc = saw_beam_modes(b, count, freq, shapes, &err))) {
+        status = 1;
+        goto done;
+    }
+
+    const double ea_len = saw_beam_node_s(b)[n];
+    if (json) {
+        printf("{\"command\": \"modes\", \"config\": ");
+        json_str(stdout, cfg);
+        printf(", \"config_sha256\": \"%s\", \"n_sections\": %d, \"ndof\": %d, \"ea_length_m\": %.17g,\n", hex, n,
+               nd, ea_len);
+        printf(" \"normalisation\": \"phi^T M phi = 1; tip_w [1/sqrt(kg)], tip_theta [1/(m sqrt(kg))]\",\n");
+        printf(" \"character_rule\": \"kinetic-energy share of w,w' vs theta dofs >= %g\",\n \"modes\": [\n",
+               CHAR_FRACTION);
+    } else {
+        printf("%s: %d beams along the EA (%.4g m), %d dofs, sha256 %.12s...\n", cfg, n, ea_len, nd, hex);
+        printf("%4s %12s  %-8s %8s %8s %8s %13s %13s\n", "mode", "freq_Hz", "type", "KE_bend", "KE_tors",
+               "KE_coup", "tip_w", "tip_theta");
+    }
+    for (int k = 0; k < count; k++) {
+        const double *phi = shapes + (size_t)k * nd;
+        double split[3], fb;
+        saw_beam_kinetic_split(b, phi, split);
+        const char *ch = character(split, &fb);
+        const double tw = phi[nd - 3], tt = phi[nd - 1];
+        if (json)
+            printf("  {\"mode\": %d, \"freq_hz\": %.17g, \"character\": \"%s\", \"bending_share\": %.6f, "
+                   "\"ke_bending\": %.6f, \"ke_torsion\": %.6f, \"ke_coupling\": %.6f, \"tip_w\": %.10g, "
+                   "\"tip_theta\": %.10g}%s\n",
+                   k + 1, freq[k], ch, fb, split[0], split[1], split[2], tw, tt, k + 1 < count ? "," : "");
+        else
+            printf("%4d %12.5f  %-8s %8.4f %8.4f %8.4f %13.5e %13.5e\n", k + 1, freq[k], ch, split[0], split[1],
+                   split[2], tw, tt);
+    }
+    if (json)
+        printf(" ]}\n");
+    if (fflush(stdout) != 0) {
+        rc = saw_error_set(&err, SAW_E_IO, "stdout: write failed");
+        status = 1;
+    }
+
+done:
+    if (status)
+        fprintf(stderr, "saw-gen modes: %s\n", err.msg);
+    free(freq);
+    free(shapes);
+    saw_beam_free(b);
+    saw_config_free(w);
+    free(w);
+    return status;
 }

@@ -8,8 +8,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "saw/beam.h"
+#include "saw/config.h"
 
 #define NMAX 64
 
@@ -426,8 +429,7 @@ Test(beam, coupling_lowers_fundamental_K_and_x_alpha)
 /* With K = 0 the stiffness is block diagonal in (w, w') and theta, so the trace of
  * K^-1 M -- the sum of 1/omega^2 over all modes -- ignores the off-diagonal inertia block
  * and must not change with x_alpha (I_p about the EA held fixed; counting m x_alpha^2 on top
- * of I_p would shift it by ~70 % here; 1e-8 allows for the eigensolver's round-off on the
- * fundamental, ~eps lambda_max/lambda_1), while inertial coupling
+ * of I_p would shift it by ~70 % here), while inertial coupling
  * spreads the spectrum: the fundamental falls and the highest mode rises. */
 Test(beam, x_alpha_keeps_sum_inverse_omega2_and_separates_spectrum)
 {
@@ -444,7 +446,8 @@ Test(beam, x_alpha_keeps_sum_inverse_omega2_and_separates_spectrum)
         lo[c] = f[0];
         hi[c] = f[nd - 1];
     }
-    cr_assert(fabs(sum[1] - sum[0]) < 1e-8 * sum[0], "sum 1/w^2 %.15g vs %.15g", sum[1], sum[0]);
+    cr_log_info("sum 1/w^2 rel change %.2e, f1 %.6f -> %.6f Hz, f_max %.1f -> %.1f Hz", fabs(sum[1] - sum[0]) / sum[0], lo[0], lo[1], hi[0], hi[1]);
+    cr_assert(fabs(sum[1] - sum[0]) < 1e-12 * sum[0], "sum 1/w^2 %.15g vs %.15g", sum[1], sum[0]);
     cr_assert_lt(lo[1], lo[0]);
     cr_assert_gt(hi[1], hi[0]);
 }
@@ -618,4 +621,156 @@ Test(beam, bad_mode_count_and_solve_args)
     cr_assert_eq(saw_beam_modes(b, 6, f, NULL, &err), SAW_OK);
     cr_assert_eq(saw_beam_solve(b, f, 0, &err), SAW_E_INVAL);
     saw_beam_free(b);
+}
+
+/* ---- from a config, and the saw-gen modes program ------------------------------------ */
+
+
+static saw_wing *load_default(void)
+{
+    saw_wing *w = calloc(1, sizeof *w);
+    saw_error err;
+    cr_assert_eq(saw_config_load(w, "tables/default.ini", &err), SAW_OK, "%s (tests run from the repo root)",
+                 err.msg);
+    return w;
+}
+
+Test(beam, create_from_wing_equal_beams_along_ea)
+{
+    saw_wing *w = load_default();
+    saw_beam *b = NULL;
+    saw_error err;
+    cr_assert_eq(saw_beam_create_from_wing(&b, w, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_beam_nel(b), w->n_sections);
+    const double *s = saw_beam_node_s(b), Le = saw_config_section_length(w);
+    for (int i = 0; i <= w->n_sections; i++)
+        cr_assert(fabs(s[i] - i * Le) <= 1e-12 * saw_config_ea_length(w), "node %d at %g", i, s[i]);
+    /* the assembled matrices are the element ones of the config's sections: the tip beam's
+     * w-w and theta-theta entries at the last node */
+    const int nd = saw_beam_ndof(b), e = w->n_sections - 1;
+    double ke[36];
+    saw_beam_element_stiffness(Le, w->EI[e], w->GJ[e], w->K[e], ke);
+    cr_assert(fabs(saw_beam_stiffness(b)[(nd - 1) + (nd - 1) * nd] - ke[5 + 6 * 5]) <= 1e-12 * ke[5 + 6 * 5]);
+    saw_beam_free(b);
+
+    w->GJ[3] = -3.2e4;
+    b = (saw_beam *)&b;
+    cr_assert_eq(saw_beam_create_from_wing(&b, w, &err), SAW_E_INVAL);
+    cr_assert_null(b);
+    cr_assert_str_eq(err.msg, "tables/default.ini: beam section 4 of 15: GJ: must be finite and > 0 [N m^2], got -32000");
+    saw_config_free(w);
+    free(w);
+}
+
+/* Run a shell command; return its exit status, stdout and stderr (malloc'd, NUL-ended). */
+static int run(const char *cmd, char **out, char **errs)
+{
+    char fo[] = "/tmp/test_beam_outXXXXXX", fe[] = "/tmp/test_beam_errXXXXXX";
+    int dfo = mkstemp(fo), dfe = mkstemp(fe);
+    cr_assert(dfo >= 0 && dfe >= 0);
+    char *full = malloc(strlen(cmd) + 2 * sizeof fo + 16);
+    sprintf(full, "%s >%s 2>%s", cmd, fo, fe);
+    int st = system(full);
+    free(full);
+    char *bufs[2] = {NULL, NULL};
+    const char *names[2] = {fo, fe};
+    for (int k = 0; k < 2; k++) {
+        FILE *f = fopen(names[k], "r");
+        cr_assert_not_null(f);
+        fseek(f, 0, SEEK_END);
+        long len = ftell(f);
+        rewind(f);
+        bufs[k] = calloc((size_t)len + 1, 1);
+        cr_assert_eq(fread(bufs[k], 1, (size_t)len, f), (size_t)len);
+        fclose(f);
+        remove(names[k]);
+    }
+    close(dfo);
+    close(dfe);
+    *out = bufs[0];
+    *errs = bufs[1];
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static const char *saw_bin(void)
+{
+    const char *bin = getenv("SAW_BIN");
+    cr_assert_not_null(bin, "SAW_BIN must name the directory holding saw-gen (make test sets it)");
+    return bin;
+}
+
+/* saw-gen modes --json: the library's own frequencies for the same config, ascending,
+ * with the fundamental a bending mode, and the config's hash. */
+Test(beam, saw_gen_modes_json_matches_library, .timeout = 30)
+{
+    char cmd[2048], *out, *errs;
+    snprintf(cmd, sizeof cmd, "'%s/saw-gen' modes --config tables/default.ini --count 5 --json", saw_bin());
+    int st = run(cmd, &out, &errs);
+    cr_assert_eq(st, 0, "exit %d, stderr: %s", st, errs);
+    cr_assert_str_empty(errs);
+
+    saw_wing *w = load_default();
+    char hex[65];
+    cr_assert_eq(saw_config_hash(w, hex, NULL), SAW_OK);
+    cr_assert_not_null(strstr(out, hex), "config_sha256 missing");
+    saw_beam *b = NULL;
+    cr_assert_eq(saw_beam_create_from_wing(&b, w, NULL), SAW_OK);
+    double f[5];
+    cr_assert_eq(saw_beam_modes(b, 5, f, NULL, NULL), SAW_OK);
+
+    const char *p = out;
+    int k = 0;
+    while ((p = strstr(p, "\"freq_hz\": "))) {
+        p += strlen("\"freq_hz\": ");
+        const double v = strtod(p, NULL);
+        cr_assert_lt(k, 5, "more than 5 modes printed");
+        cr_assert(fabs(v - f[k]) <= 1e-14 * f[k], "mode %d: printed %.17g, library %.17g", k + 1, v, f[k]);
+        k++;
+    }
+    cr_assert_eq(k, 5, "printed %d modes", k);
+    const char *m1 = strstr(out, "\"mode\": 1,");
+    cr_assert_not_null(m1);
+    cr_assert_not_null(strstr(m1, "\"character\": \"bending\""));
+    cr_assert_lt((size_t)(strstr(m1, "\"character\": \"bending\"") - m1), 80, "mode 1 is not bending");
+    cr_assert_eq(out[strlen(out) - 2], '}', "JSON not closed");
+    saw_beam_free(b);
+    saw_config_free(w);
+    free(w);
+    free(out);
+    free(errs);
+}
+
+static void expect_usage_error(const char *args, const char *want)
+{
+    char cmd[2048], *out, *errs;
+    snprintf(cmd, sizeof cmd, "'%s/saw-gen' modes %s", saw_bin(), args);
+    int st = run(cmd, &out, &errs);
+    cr_assert_eq(st, 2, "'%s': exit %d", args, st);
+    cr_assert_str_empty(out, "'%s': stdout not empty", args);
+    const char *nl = strchr(errs, '\n');
+    cr_assert(nl && nl[1] == '\0', "'%s': stderr not one line: '%s'", args, errs);
+    cr_assert(!strncmp(errs, "saw-gen modes: ", 15), "'%s': '%s'", args, errs);
+    cr_assert_not_null(strstr(errs, want), "'%s': '%s' lacks '%s'", args, errs, want);
+    free(out);
+    free(errs);
+}
+
+Test(beam, saw_gen_modes_bad_usage_exit_2_one_line, .timeout = 30)
+{
+    expect_usage_error("--bogus", "unknown option '--bogus'");
+    expect_usage_error("--count", "--count: needs a value");
+    expect_usage_error("--count abc", "--count: expected an integer, got 'abc'");
+    expect_usage_error("--count 0", "--count: must be >= 1, got 0");
+    expect_usage_error("--count 46", "--count: must be <= 45 (3 x 15 beams), got 46");
+    expect_usage_error("--config /nonexistent/wing.ini", "/nonexistent/wing.ini");
+    expect_usage_error("extra", "unexpected argument 'extra'");
+
+    char cmd[2048], *out, *errs;
+    snprintf(cmd, sizeof cmd, "'%s/saw-gen' modes --help", saw_bin());
+    cr_assert_eq(run(cmd, &out, &errs), 0);
+    const char *flags[4] = {"--config F", "--count N", "--json", "[default tables/default.ini]"};
+    for (int i = 0; i < 4; i++)
+        cr_assert_not_null(strstr(out, flags[i]), "--help lacks '%s'", flags[i]);
+    free(out);
+    free(errs);
 }
