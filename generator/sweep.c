@@ -366,3 +366,255 @@ int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *dat
         remove(tmp);
     return rc;
 }
+
+/* ---------------------------------------------------------------------------------------
+ * The sweep
+ * ------------------------------------------------------------------------------------- */
+void saw_sweep_result_free(saw_sweep_result *res)
+{
+    if (!res)
+        return;
+    free(res->data);
+    free(res->status);
+    free(res->iterations);
+    res->data = NULL;
+    res->status = NULL;
+    res->iterations = NULL;
+}
+
+/* Everything one thread owns during the sweep. */
+typedef struct sweep_thread {
+    saw_aero_solver *solver; /* this thread's workspace */
+    double *warm;            /* [ndof] last converged state along the current speed line */
+    long err_line;           /* first line that failed (-1 if none) */
+    int err_rc;              /* its status */
+    saw_error err;           /* its message */
+} sweep_thread;
+
+static const saw_axis *wing_axis(const saw_wing *w, int a)
+{
+    return a == SAW_AX_TEF ? &w->tef_deg
+         : a == SAW_AX_LEF ? &w->lef_deg
+         : a == SAW_AX_ALPHA ? &w->alpha_deg
+                             : &w->speed_m_s;
+}
+
+int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_result *res,
+                  saw_error *err)
+{
+    saw_sweep_options def;
+    if (!o) {
+        saw_sweep_options_default(&def);
+        o = &def;
+    }
+    memset(res, 0, sizeof *res);
+    long np = 1;
+    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+        const saw_axis *ax = wing_axis(wing, a);
+        if (ax->n < 1)
+            return saw_error_set(err, SAW_E_INVAL, "sweep: grid axis %s is empty",
+                                 saw_table_axis_names[a]);
+        res->grid.n[a] = ax->n;
+        res->grid.v[a] = ax->v;
+        res->grid.spec[a] = ax->spec;
+        np *= ax->n;
+    }
+    res->n_points = np;
+    int rc = saw_config_hash(wing, res->config_sha256, err);
+    if (rc != SAW_OK)
+        return rc;
+
+    const int nt = res->grid.n[0], nl = res->grid.n[1], na = res->grid.n[2],
+              nv = res->grid.n[3];
+    const long lines = (long)nt * nl * na; /* (tef, lef, alpha) speed lines */
+    int nth = o->threads;
+#ifdef _OPENMP
+    if (nth <= 0)
+        nth = omp_get_max_threads();
+#else
+    nth = 1;
+#endif
+    if (nth < 1)
+        nth = 1;
+    if (nth > lines)
+        nth = (int)lines;
+    res->threads = nth;
+
+    double t0 = saw_cli_now();
+    saw_aero_model *model = NULL;
+    rc = saw_aero_model_create(&model, wing, err);
+    if (rc != SAW_OK)
+        return rc;
+    double t1 = saw_cli_now();
+
+    /* Section geometries for every (tef, lef) pair, factored once and shared read-only. */
+    int npair = nt * nl;
+    double *pt_te = malloc((size_t)npair * sizeof *pt_te);
+    double *pt_le = malloc((size_t)npair * sizeof *pt_le);
+    sweep_thread *th = calloc((size_t)nth, sizeof *th);
+    res->data = malloc((size_t)np * SAW_TABLE_NOUT * sizeof *res->data);
+    res->status = malloc((size_t)np * sizeof *res->status);
+    res->iterations = malloc((size_t)np * sizeof *res->iterations);
+    if (!pt_te || !pt_le || !th || !res->data || !res->status || !res->iterations) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "sweep: out of memory (%ld points)", np);
+        goto out;
+    }
+    for (int i = 0; i < nt; i++)
+        for (int j = 0; j < nl; j++) {
+            pt_te[i * nl + j] = res->grid.v[0][i];
+            pt_le[i * nl + j] = res->grid.v[1][j];
+        }
+    rc = saw_aero_model_prepare(model, npair, pt_te, pt_le, err);
+    if (rc != SAW_OK)
+        goto out;
+    const int ndof = saw_aero_model_ndof(model);
+    for (int k = 0; k < nth; k++) {
+        th[k].err_line = -1;
+        rc = saw_aero_solver_create(&th[k].solver, model, err);
+        if (rc != SAW_OK)
+            goto out;
+        th[k].warm = malloc((size_t)ndof * sizeof(double));
+        if (!th[k].warm) {
+            rc = saw_error_set(err, SAW_E_NOMEM, "sweep: out of memory");
+            goto out;
+        }
+    }
+    double t2 = saw_cli_now();
+
+    const saw_sweep_options opt = *o;
+    const double rho = wing->rho_kg_m3, S = wing->S_m2, b = wing->b_m, Ixx = wing->Ixx_kgm2;
+    const double *vt = res->grid.v[0], *vl = res->grid.v[1], *va = res->grid.v[2],
+                 *vv = res->grid.v[3];
+    double *data = res->data;
+    int32_t *status = res->status, *iters = res->iterations;
+    long done = 0;
+    int abort_all = 0;
+
+    /* Lines are independent; inside a line the speed walk is sequential, so each point's
+     * warm-start chain (cold at the line's first speed, then the previous converged speed)
+     * does not depend on which thread runs the line: values are bit-identical whatever nth. */
+#pragma omp parallel num_threads(nth) default(none)                                           \
+    shared(th, data, status, iters, done, abort_all, opt, vt, vl, va, vv)                    \
+    firstprivate(nl, na, nv, lines, ndof, rho, S, b, Ixx, np)
+    {
+        int tid = 0;
+#ifdef _OPENMP
+        tid = omp_get_thread_num();
+#endif
+        sweep_thread *me = &th[tid];
+#pragma omp for schedule(dynamic, 1)
+        for (long line = 0; line < lines; line++) {
+            int stop_now;
+#pragma omp atomic read
+            stop_now = abort_all;
+            if (stop_now || (opt.stop && *opt.stop))
+                continue;
+            const int ia = (int)(line % na), il = (int)((line / na) % nl),
+                      it = (int)(line / ((long)na * nl));
+            int have_warm = 0;
+            for (int iv = 0; iv < nv; iv++) {
+                saw_aero_point pt = {vt[it], vl[il], va[ia], vv[iv], 0.0, 0.0};
+                saw_aero_result r;
+                int src = saw_aero_solve(me->solver, &pt, opt.warm_start && have_warm ? me->warm
+                                                                                    : NULL,
+                                         &r, &me->err);
+                if (src != SAW_OK) {
+                    /* A real error (not non-convergence): stop the sweep, keep the lowest line's
+                     * message so the report does not depend on scheduling. */
+                    if (me->err_line < 0 || line < me->err_line) {
+                        me->err_line = line;
+                        me->err_rc = src;
+                        saw_error_prefix(&me->err, "sweep at tef %g, lef %g, alpha %g deg, V %g m/s",
+                                         pt.tef_deg, pt.lef_deg, pt.alpha_deg, pt.speed_m_s);
+                    }
+#pragma omp atomic write
+                    abort_all = 1;
+                    break;
+                }
+                const long node = line * nv + iv;
+                status[node] = r.status;
+                iters[node] = r.iterations;
+                saw_sweep_record(&r, pt.speed_m_s, rho, S, b, Ixx, data + node * SAW_TABLE_NOUT);
+                /* A stalled point is still an equilibrium: a good starting guess. */
+                have_warm = r.status == SAW_AERO_CONVERGED || r.status == SAW_AERO_STALLED;
+                if (have_warm)
+                    memcpy(me->warm, saw_aero_solver_state(me->solver),
+                           (size_t)ndof * sizeof(double));
+            }
+            long d;
+#pragma omp atomic capture
+            d = done += nv;
+            if (tid == 0 && opt.progress)
+                opt.progress(d, np, opt.progress_ctx);
+        }
+    }
+    double t3 = saw_cli_now();
+
+    long bad_line = -1;
+    for (int k = 0; k < nth; k++)
+        if (th[k].err_line >= 0 && (bad_line < 0 || th[k].err_line < bad_line)) {
+            bad_line = th[k].err_line;
+            *err = th[k].err;
+            rc = th[k].err_rc;
+        }
+    if (bad_line >= 0)
+        goto out;
+    if (o->stop && *o->stop) {
+        rc = saw_error_set(err, SAW_E_INTR, "sweep: interrupted after %ld of %ld points", done,
+                           np);
+        goto out;
+    }
+    for (long i = 0; i < np; i++)
+        if (status[i] >= 0 && status[i] <= 3)
+            res->count[status[i]]++;
+    if (o->progress)
+        o->progress(np, np, o->progress_ctx);
+    res->stage_s[SAW_SWEEP_STAGE_MODEL] = t1 - t0;
+    res->stage_s[SAW_SWEEP_STAGE_PREPARE] = t2 - t1;
+    res->stage_s[SAW_SWEEP_STAGE_SOLVE] = t3 - t2;
+    res->wall_time_s = t3 - t0;
+    res->warm_start = o->warm_start;
+    rc = SAW_OK;
+out:
+    if (th) {
+        for (int k = 0; k < nth; k++) {
+            saw_aero_solver_free(th[k].solver);
+            free(th[k].warm);
+        }
+    }
+    free(th);
+    free(pt_te);
+    free(pt_le);
+    saw_aero_model_free(model);
+    if (rc != SAW_OK)
+        saw_sweep_result_free(res);
+    return rc;
+}
+
+int saw_sweep_write_result(const char *path, const saw_wing *wing, saw_sweep_result *res,
+                           volatile sig_atomic_t *stop, saw_error *err)
+{
+    saw_sweep_attrs a;
+    memset(&a, 0, sizeof a);
+    a.generator_version = saw_sweep_version();
+    a.config_text = wing->text;
+    a.config_sha256 = res->config_sha256;
+    a.solver_method = wing->method == SAW_METHOD_FIXED_POINT ? "fixed-point" : "newton";
+    a.solver_tol = wing->tol;
+    a.solver_max_iter = wing->max_iter;
+    a.solver_panels = wing->panels;
+    a.warm_start = res->warm_start;
+    a.created_utc = NULL;
+    a.threads = res->threads;
+    a.wall_time_s = res->wall_time_s;
+    a.S_m2 = wing->S_m2;
+    a.b_m = wing->b_m;
+    a.Ixx_kgm2 = wing->Ixx_kgm2;
+    a.rho_kg_m3 = wing->rho_kg_m3;
+    a.mass_kg = wing->mass_kg;
+    double t0 = saw_cli_now();
+    int rc = saw_sweep_write(path, &res->grid, res->data, res->status, res->iterations, &a, stop,
+                             err);
+    res->stage_s[SAW_SWEEP_STAGE_WRITE] = saw_cli_now() - t0;
+    return rc;
+}

@@ -85,6 +85,7 @@ typedef struct saw_sweep_result {
     int threads;                   /* threads actually used */
     double stage_s[SAW_SWEEP_NSTAGES]; /* [s] wall time per stage (WRITE set by the writer) */
     double wall_time_s;            /* [s] model + prepare + solve */
+    int warm_start;                /* the option the points were solved with */
     char config_sha256[65];        /* hash of the wing's canonical config */
 } saw_sweep_result;
 
