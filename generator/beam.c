@@ -18,23 +18,25 @@
  *     c = K L^2 w''' / (2 GJ),  xi = s/L.
  * Its strain energy U = 1/2 int (EI w''^2 + 2 K w'' theta' + GJ theta'^2) ds gives, with
  * EIb = D/GJ = EI - K^2/GJ (the bending stiffness felt under zero torque),
- *     w-w:   EIb/L^3 [12 6L -12 6L; 6L . -6L . ; -12 -6L 12 -6L; 6L . -6L .] with
- *            w1'w1' = w2'w2' = (4 EIb + K^2/GJ)/L = (4 EI - 3 K^2/GJ)/L and
- *            w1'w2' = (2 EIb - K^2/GJ)/L = (2 EI - 3 K^2/GJ)/L,
- *     w'-th: K/L [1 -1; -1 1] between (w1', w2') and (th1, th2),
- *     th-th: GJ/L [1 -1; -1 1].
- * Written out below; with K = 0 it is the Euler-Bernoulli beam plus St-Venant torsion
- * (Przemieniecki, Theory of Matrix Structural Analysis, eqs. 5.115 and 5.129).
+ *     w-w:    12 EIb/L^3 (w1 w1, w2 w2; -12 EIb/L^3 for w1 w2), +-6 EIb/L^2 between w and w'
+ *             (signs of the Euler-Bernoulli matrix), w1'w1' = w2'w2' = (4 EI - 3 K^2/GJ)/L,
+ *             w1'w2' = (2 EI - 3 K^2/GJ)/L;
+ *     w'-th:  K/L [1 -1; -1 1] between (w1', w2') and (th1, th2);
+ *     th-th:  GJ/L [1 -1; -1 1].
+ * Written out below (checked symbolically); with K = 0 it is the Euler-Bernoulli beam
+ * plus St-Venant torsion element (Przemieniecki, Theory of Matrix Structural Analysis,
+ * ch. 5).
  *
  * Mass (consistent): Hermite cubic w, linear theta. With I_p about the EA (as the header
  * states) the kinetic energy per length is
  *     1/2 [m wdot^2 - 2 m x_alpha wdot thetadot + I_p thetadot^2]
  *   = 1/2 [m (wdot - x_alpha thetadot)^2 + (I_p - m x_alpha^2) thetadot^2],
- * i.e. the brief's form 1/2 [m (wdot - x_alpha thetadot)^2 + I_cg thetadot^2] with the
- * inertia about the mass axis I_cg = I_p - m x_alpha^2 (parallel-axis theorem). Positive
+ * i.e. the form 1/2 [m (wdot - x_alpha thetadot)^2 + I_cg thetadot^2] with the inertia
+ * about the mass axis I_cg = I_p - m x_alpha^2 (parallel-axis theorem). Positive
  * kinetic energy needs I_cg > 0, i.e. I_p > m x_alpha^2, which create validates. This is
- * the typical-section inertia of Hodges & Pierce, Introduction to Structural Dynamics and
- * Aeroelasticity, eq. (5.3) (S_theta = m b x_theta, with their h + down).
+ * the inertia coupling of the typical section (Hodges & Pierce, Introduction to Structural
+ * Dynamics and Aeroelasticity: S_theta = m b x_theta, there with h + down) and of the
+ * paper's eq. (1) (m X_alpha terms; the paper does not state its signs).
  */
 #include "saw/beam.h"
 
@@ -96,7 +98,7 @@ void saw_beam_element_stiffness(double L, double EI, double GJ, double K, double
 
 void saw_beam_element_mass(double L, double m, double Ip, double x_alpha, double me[36])
 {
-    /* Hermite bending mass m L/420 [...] (Przemieniecki eq. 11.23), linear torsion mass
+    /* Hermite bending mass m L/420 [...] (Przemieniecki ch. 11), linear torsion mass
      * Ip L/6 [2 1; 1 2], and the coupling -m x_alpha int N_w^T N_theta ds with
      * int H_i (1-xi), int H_i xi = L/60 [21 9; 3L 2L; 9 21; -2L -3L]. */
     const double mb = m * L / 420.0, mt = Ip * L / 6.0, sc = -m * x_alpha * L / 60.0;
@@ -309,8 +311,9 @@ void saw_beam_add_uniform_load(const saw_beam *b, int e, double q_N_m, double t_
     assert(b && F && e >= 0 && e < b->n_el);
     /* Consistent loads f = int N^T (q, t) ds with the element's exact shape functions
      * (file header), so the work of the distributed load on any element displacement is
-     * reproduced exactly and the nodal displacements are exact (Tong 1969, AIAA J. 7:
-     * nodal exactness when the shape functions solve the homogeneous equations):
+     * reproduced exactly and the nodal displacements are exact (P. Tong, "Exact solution
+     * of certain problems by finite-element method", AIAA J. 7(1), 1969: nodal exactness
+     * when the shape functions solve the homogeneous equations):
      *   q: Hermite cubic   -> (qL/2, qL^2/12, 0, qL/2, -qL^2/12, 0)
      *   t: linear theta    -> (0, 0, tL/2, 0, 0, tL/2)
      *      + the bubble c xi(1-xi), c = K L^2 w'''/(2 GJ), int xi(1-xi) ds = L/6, gives

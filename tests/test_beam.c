@@ -231,6 +231,8 @@ Test(beam, coupled_tip_loads_closed_form_all_nodes)
                 cr_assert_lt(eP, 1e-9, "tip force n=%d K=%g unequal=%d: %g", ns[c], u.K, uneq, eP);
                 cr_assert_lt(eT, 1e-9, "tip torque n=%d K=%g unequal=%d: %g", ns[c], u.K, uneq, eT);
                 cr_assert_lt(eB, 1e-9, "both n=%d K=%g unequal=%d: %g", ns[c], u.K, uneq, eB);
+                cr_log_info("coupled tip loads n=%d K=%+.0f unequal=%d: worst nodal rel err %.1e", ns[c], u.K,
+                            uneq, fmax(eP, fmax(eT, eB)));
             }
 }
 
@@ -292,6 +294,8 @@ Test(beam, coupled_uniform_loads_nodal_exact)
             cr_assert_lt(eq, 1e-9, "q, n=%d unequal=%d: %g", ns[c], uneq, eq);
             cr_assert_lt(et, 1e-9, "t, n=%d unequal=%d: %g", ns[c], uneq, et);
             cr_assert_lt(ea, 1e-9, "all, n=%d unequal=%d: %g", ns[c], uneq, ea);
+            cr_log_info("coupled uniform q, t n=%d unequal=%d: worst nodal rel err %.1e", ns[c], uneq,
+                        fmax(eq, fmax(et, ea)));
         }
 }
 
