@@ -65,7 +65,17 @@ void saw_beam_add_uniform_load(const saw_beam *b, int e, double q_N_m, double t_
 int saw_beam_modes(const saw_beam *b, int count, double *freq_hz, double *shapes,
                    saw_error *err);
 
-/* Added by the beam module (declarations only appended below this line). */
+/* Added by the beam module (declarations only appended below this line).
+ *
+ * Notes on the contract above, as implemented in generator/beam.c:
+ * - saw_beam_add_uniform_load uses the element's exact shape functions, whose theta carries
+ *   a bubble c xi (1 - xi), c = K L^2 w'''/(2 GJ): with K != 0 a uniform torque t also loads
+ *   the w dofs, by t K/GJ (1, L/2, -1, L/2) on (w1, w1', w2, w2'). This makes nodal values
+ *   exact for uniform q and t; with K = 0 it is the familiar (tL/2, tL/2).
+ * - saw_beam_create also refuses Ip <= m x_alpha^2 (Ip is about the EA, so the inertia about
+ *   the mass axis, Ip - m x_alpha^2, must be positive for a positive definite mass matrix).
+ * - saw_beam_modes fixes each shape's sign so that its largest-magnitude entry is positive.
+ */
 
 struct saw_wing; /* include/saw/config.h */
 
