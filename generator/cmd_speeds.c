@@ -1,12 +1,154 @@
-/* cmd_speeds.c -- saw-gen speeds (under construction). */
+/*
+ * cmd_speeds.c -- saw-gen speeds: the wing's characteristic speeds at a rigid angle of
+ * attack (DESIGN.md §5, saw_aero_speeds_find): static divergence (tangent of the
+ * linearized problem singular), TE and LE roll reversal (dM/d delta = 0, the same zero as
+ * the aircraft's dL/d delta under antisymmetric deflection) and the paper's critical speed
+ * (semi-wing lift independent of the TE deflection, Fig. 3), each to 0.01 m/s.
+ */
+#include <getopt.h>
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 #include "cmd.h"
+#include "saw/aero.h"
+#include "saw/cli.h"
+#include "saw/config.h"
+
+#define DEFAULT_CONFIG "tables/default.ini"
+#define NAME "saw-gen speeds"
+
+static void help(FILE *f)
+{
+    fprintf(f,
+            "usage: " NAME " [--config F] --alpha-deg A [--json]\n"
+            "\n"
+            "Characteristic speeds [m/s] of the wing at rigid angle of attack A, searched from 5 m/s\n"
+            "up to the config's v_max_m_s by bracketing and root finding (to 0.01 m/s):\n"
+            "  divergence   tangent of the linearized static problem singular\n"
+            "  te_reversal  dM/d(tef) = 0: TE roll reversal (antisymmetric deflection)\n"
+            "  le_reversal  dM/d(lef) = 0: LE roll reversal\n"
+            "  critical     d(lift)/d(tef) = 0: semi-wing lift independent of the TE (paper Fig. 3)\n"
+            "A speed that does not occur below v_max is reported as \"none below V_max\" (null in JSON).\n"
+            "\n"
+            "options:\n"
+            "  --config F      wing configuration (INI)             [default " DEFAULT_CONFIG "]\n"
+            "  --alpha-deg A   [deg] rigid streamwise angle of attack          (required)\n"
+            "  --json          machine-readable output on stdout    [default: text]\n"
+            "  --help          this text\n"
+            "\n"
+            "exit status: 0 ok, 1 computation failed, 2 bad usage or input\n");
+}
+
+static void show(const char *label, double v, double vmax)
+{
+    if (isfinite(v))
+        printf("%-13s %9.2f m/s\n", label, v);
+    else
+        printf("%-13s none below V_max (%g m/s)\n", label, vmax);
+}
+
+static void jnum(const char *key, double v, int last)
+{
+    if (isfinite(v))
+        printf("  \"%s\": %.2f%s\n", key, v, last ? "" : ",");
+    else
+        printf("  \"%s\": null%s\n", key, last ? "" : ",");
+}
 
 int saw_gen_cmd_speeds(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "saw-gen speeds: not built yet\n");
-    return 2;
+    static const struct option opts[] = {
+        {"config", required_argument, NULL, 'c'},
+        {"alpha-deg", required_argument, NULL, 'a'},
+        {"json", no_argument, NULL, 'j'},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    const char *cfg = DEFAULT_CONFIG;
+    double alpha = 0.0;
+    int have_alpha = 0, json = 0, c;
+    saw_error err;
+    saw_error_clear(&err);
+    opterr = 0;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, ":", opts, NULL)) != -1) {
+        switch (c) {
+        case 'c': cfg = optarg; break;
+        case 'j': json = 1; break;
+        case 'h': help(stdout); return 0;
+        case 'a':
+            if (saw_cli_double("--alpha-deg", optarg, &alpha, &err)) {
+                fprintf(stderr, NAME ": %s\n", err.msg);
+                return 2;
+            }
+            have_alpha = 1;
+            break;
+        case ':':
+            fprintf(stderr, NAME ": %s: needs a value (see " NAME " --help)\n", argv[optind - 1]);
+            return 2;
+        default:
+            fprintf(stderr, NAME ": unknown option '%s' (see " NAME " --help)\n", argv[optind - 1]);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, NAME ": unexpected argument '%s' (see " NAME " --help)\n", argv[optind]);
+        return 2;
+    }
+    if (!have_alpha) {
+        fprintf(stderr, NAME ": --alpha-deg is required (see " NAME " --help)\n");
+        return 2;
+    }
+    saw_wing *w = calloc(1, sizeof *w);
+    if (!w) {
+        fprintf(stderr, NAME ": out of memory\n");
+        return 1;
+    }
+    int rc = saw_config_load(w, cfg, &err);
+    if (rc) {
+        free(w);
+        fprintf(stderr, NAME ": %s\n", err.msg);
+        return rc == SAW_E_NOMEM ? 1 : 2;
+    }
+    saw_aero_model *m = NULL;
+    saw_aero_solver *s = NULL;
+    saw_aero_speeds sp;
+    int status = 0;
+    rc = saw_aero_model_create(&m, w, &err);
+    if (!rc)
+        rc = saw_aero_solver_create(&s, m, &err);
+    if (!rc)
+        rc = saw_aero_speeds_find(s, alpha, &sp, &err);
+    if (rc) {
+        status = rc == SAW_E_INVAL || rc == SAW_E_DOMAIN ? 2 : 1;
+        goto done;
+    }
+    if (json) {
+        printf("{\n  \"command\": \"speeds\",\n  \"alpha_deg\": %.12g,\n  \"v_max_m_s\": %.12g,\n", alpha,
+               w->v_max_m_s);
+        jnum("divergence_m_s", sp.divergence_m_s, 0);
+        jnum("te_reversal_m_s", sp.te_reversal_m_s, 0);
+        jnum("le_reversal_m_s", sp.le_reversal_m_s, 0);
+        jnum("critical_m_s", sp.critical_m_s, 1);
+        printf("}\n");
+    } else {
+        printf("%s: alpha %g deg, searched 5 .. %g m/s\n", cfg, alpha, w->v_max_m_s);
+        show("divergence", sp.divergence_m_s, w->v_max_m_s);
+        show("te_reversal", sp.te_reversal_m_s, w->v_max_m_s);
+        show("le_reversal", sp.le_reversal_m_s, w->v_max_m_s);
+        show("critical", sp.critical_m_s, w->v_max_m_s);
+    }
+    if (fflush(stdout) != 0) {
+        saw_error_set(&err, SAW_E_IO, "stdout: write failed");
+        status = 1;
+    }
+done:
+    if (status)
+        fprintf(stderr, NAME ": %s\n", err.msg);
+    saw_aero_solver_free(s);
+    saw_aero_model_free(m);
+    saw_config_free(w);
+    free(w);
+    return status;
 }

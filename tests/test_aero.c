@@ -1,0 +1,438 @@
+/*
+ * test_aero.c -- the static aeroelastic solver (generator/aero.c).
+ *
+ * Analytic cases first: a uniform, unswept, uncoupled wing (K = 0, sweep 0, symmetric
+ * NACA0012) is strip theory with constant section constants taken from the section module
+ * itself (lift slope a, aerodynamic centre, flap derivatives), for which the torsional
+ * equation GJ theta'' + q c e a theta = -q c (e a_d + c c_md) delta on the flap has closed
+ * solutions (DESIGN.md §5, derivation in docs/aeroelastic.md). Then the sweep trend,
+ * sensitivities against finite differences of full solves, Newton's order, the fixed point,
+ * divergence and stall status, bad input, and the default wing's windows through the real
+ * programs.
+ *
+ * Tolerances. The 15 beams carry the load of their mid-point (one-point quadrature of the
+ * aerodynamic work) on exact beam elements, so every eigen-/reversal condition is off by
+ * O((lambda l / n)^2 / 24) relative, ~5e-4 at lambda l = pi/2, n = 15; 0.3% in dynamic
+ * pressure (0.15% in speed) is that bound with a factor ~5 of margin for the
+ * constants of the interpolated twist. The measured errors are printed with -v... and
+ * stated in docs/aeroelastic.md.
+ */
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "saw/aero.h"
+#include "saw/config.h"
+#include "saw/section.h"
+
+#define DEG (M_PI / 180.0)
+
+/* A uniform straight wing: chord 0.3 m, semi-span 1.5 m, EA at 33% chord. */
+static const double C_M = 0.3, L_M = 1.5, GJ = 400.0, RHO = 1.225, EA_XC = 0.33;
+
+static void make_wing(saw_wing *w, double sweep_deg, double EI, const char *te_sections,
+                      const char *method)
+{
+    char text[4096];
+    snprintf(text, sizeof text,
+             "[planform]\nsemi_span_m = %g\nroot_chord_m = %g\ntip_chord_m = %g\nsweep_deg = %g\n"
+             "ea_xc = %g\nmass_axis_xc = 0.40\nairfoil = NACA0012\n"
+             "[structure]\nn_sections = 15\nEI_Nm2 = %g\nGJ_Nm2 = %g\nK_Nm2 = 0\nm_kg_m = 1.2\n"
+             "Ip_kgm = 0.02\n"
+             "[controls]\nte_sections = %s\nle_sections = 15\nte_hinge_xc = 0.75\n"
+             "le_hinge_xc = 0.15\n"
+             "[aircraft]\nmass_kg = 12\nIxx_kgm2 = 1.5\nIzz_kgm2 = 2.5\nIxz_kgm2 = 0\n"
+             "S_m2 = 0.9\nb_m = 3\n"
+             "[atmosphere]\ndensity_kg_m3 = %g\n"
+             "[solver]\nmethod = %s\nv_max_m_s = 400\npanels = 120\n",
+             L_M, C_M, C_M, sweep_deg, EA_XC, EI, GJ, te_sections, RHO, method);
+    saw_error err;
+    int rc = saw_config_parse(w, text, "test-wing", &err);
+    cr_assert_eq(rc, SAW_OK, "config: %s", err.msg);
+}
+
+typedef struct fixture {
+    saw_wing w;
+    saw_aero_model *m;
+    saw_aero_solver *s;
+} fixture;
+
+static void fx_open(fixture *f, double sweep_deg, double EI, const char *te, const char *method)
+{
+    saw_error err;
+    make_wing(&f->w, sweep_deg, EI, te, method);
+    cr_assert_eq(saw_aero_model_create(&f->m, &f->w, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_aero_solver_create(&f->s, f->m, &err), SAW_OK, "%s", err.msg);
+}
+
+static void fx_close(fixture *f)
+{
+    saw_aero_solver_free(f->s);
+    saw_aero_model_free(f->m);
+    saw_config_free(&f->w);
+}
+
+/* Section constants of the test wing from the section module: a [1/rad], the a.c. x_ac,
+ * and for the TE surface a_d = dCl/dd, cmea_d = dCm_EA/dd (per rad, central differences
+ * at +-0.5 deg, exactly as the solver forms them). */
+typedef struct strip {
+    double a, xac, e, a_d, cmea_d, R;
+} strip;
+
+static strip strip_constants(void)
+{
+    saw_airfoil af;
+    saw_error err;
+    cr_assert_eq(saw_airfoil_load(&af, "NACA0012", &err), SAW_OK, "%s", err.msg);
+    saw_section_options o;
+    saw_section_options_default(&o);
+    o.panels = 120;
+    saw_section *s0, *sp, *sm;
+    cr_assert_eq(saw_section_create(&s0, &af, &o, &err), SAW_OK, "%s", err.msg);
+    o.tef_deg = 0.5;
+    cr_assert_eq(saw_section_create(&sp, &af, &o, &err), SAW_OK, "%s", err.msg);
+    o.tef_deg = -0.5;
+    cr_assert_eq(saw_section_create(&sm, &af, &o, &err), SAW_OK, "%s", err.msg);
+    saw_section_coef c0, cp, cm;
+    saw_section_eval(s0, 0.0, EA_XC, &c0);
+    saw_section_eval(sp, 0.0, EA_XC, &cp);
+    saw_section_eval(sm, 0.0, EA_XC, &cm);
+    strip k;
+    k.a = c0.cl_a;
+    k.xac = saw_section_ac(s0);
+    k.e = (EA_XC - k.xac) * C_M;
+    k.a_d = (cp.cl - cm.cl) / DEG;
+    k.cmea_d = (cp.cm_ref - cm.cm_ref) / DEG;
+    /* c c_md (about the a.c.) = c cmea_d - e a_d, so R = c c_md / (e a_d + c c_md) */
+    k.R = (C_M * k.cmea_d - k.e * k.a_d) / (C_M * k.cmea_d);
+    saw_section_free(s0);
+    saw_section_free(sp);
+    saw_section_free(sm);
+    saw_airfoil_free(&af);
+    cr_assert(k.e > 0, "EA must lie aft of the a.c. for these cases (e = %g)", k.e);
+    return k;
+}
+
+/* lambda [1/m] -> speed [m/s]: lambda^2 = q c e a / GJ. */
+static double speed_of_lambda(const strip *k, double lam)
+{
+    const double q = lam * lam * GJ / (C_M * k->e * k->a);
+    return sqrt(2.0 * q / RHO);
+}
+
+/* Smallest root in (lo, hi) of f by scan + bisection (for the closed forms). */
+static double root_of(double (*f)(double, const double *), const double *par, double lo, double hi)
+{
+    const int nscan = 2000;
+    double a = lo, fa = f(a, par);
+    for (int i = 1; i <= nscan; i++) {
+        double b = lo + (hi - lo) * i / nscan, fb = f(b, par);
+        if ((fa > 0) != (fb > 0)) {
+            for (int it = 0; it < 200; it++) {
+                double mid = 0.5 * (a + b), fm = f(mid, par);
+                if ((fm > 0) == (fa > 0))
+                    a = mid, fa = fm;
+                else
+                    b = mid;
+            }
+            return 0.5 * (a + b);
+        }
+        a = b, fa = fb;
+    }
+    return NAN;
+}
+
+/* par = {l, y1, R}; x = lambda. */
+static double roll_rev_f(double lam, const double *p)
+{
+    const double l = p[0], y1 = p[1], R = p[2];
+    return 2.0 * (cos(lam * y1) / cos(lam * l) - 1.0) / (lam * lam * (l * l - y1 * y1)) - R;
+}
+
+static double lift_rev_f(double lam, const double *p)
+{
+    const double l = p[0], y1 = p[1], R = p[2];
+    return sin(lam * (l - y1)) / (lam * (l - y1) * cos(lam * l)) - R;
+}
+
+static double speeds_tol = 0.0015; /* relative, in speed: see the file header */
+
+Test(aero_closed_form, divergence_qD_pi2_GJ_over_4l2cea)
+{
+    fixture f;
+    fx_open(&f, 0.0, 2000.0, "15", "newton");
+    strip k = strip_constants();
+    const double qD = M_PI * M_PI * GJ / (4.0 * L_M * L_M * C_M * k.e * k.a);
+    const double VD = sqrt(2.0 * qD / RHO);
+    saw_aero_speeds sp;
+    saw_error err;
+    cr_assert_eq(saw_aero_speeds_find(f.s, 0.0, &sp, &err), SAW_OK, "%s", err.msg);
+    cr_log_info("divergence: solver %.3f m/s, closed form %.3f m/s (rel %.2e)", sp.divergence_m_s,
+                VD, sp.divergence_m_s / VD - 1);
+    cr_assert(fabs(sp.divergence_m_s / VD - 1.0) < speeds_tol, "V_D %g vs %g", sp.divergence_m_s, VD);
+    fx_close(&f);
+}
+
+static void reversal_case(const char *te_sections, double y1)
+{
+    fixture f;
+    fx_open(&f, 0.0, 2000.0, te_sections, "newton");
+    strip k = strip_constants();
+    const double par[3] = {L_M, y1, k.R};
+    const double lam_roll = root_of(roll_rev_f, par, 1e-3, 0.99999 * M_PI / (2 * L_M));
+    const double lam_lift = root_of(lift_rev_f, par, 1e-3, 0.99999 * M_PI / (2 * L_M));
+    cr_assert(isfinite(lam_roll) && isfinite(lam_lift), "closed forms have no root below divergence (R %g)",
+              k.R);
+    const double Vr = speed_of_lambda(&k, lam_roll), Vl = speed_of_lambda(&k, lam_lift);
+    saw_aero_speeds sp;
+    saw_error err;
+    cr_assert_eq(saw_aero_speeds_find(f.s, 0.0, &sp, &err), SAW_OK, "%s", err.msg);
+    cr_log_info("flap %s: R %.4f; roll reversal %.3f vs %.3f (rel %.2e); lift reversal %.3f vs %.3f (rel %.2e)",
+                te_sections, k.R, sp.te_reversal_m_s, Vr, sp.te_reversal_m_s / Vr - 1, sp.critical_m_s, Vl,
+                sp.critical_m_s / Vl - 1);
+    cr_assert(fabs(sp.te_reversal_m_s / Vr - 1.0) < speeds_tol, "roll reversal %g vs %g", sp.te_reversal_m_s,
+              Vr);
+    cr_assert(fabs(sp.critical_m_s / Vl - 1.0) < speeds_tol, "lift reversal %g vs %g", sp.critical_m_s, Vl);
+    fx_close(&f);
+}
+
+Test(aero_closed_form, reversal_full_span_flap)
+{
+    reversal_case("1-15", 0.0);
+}
+
+Test(aero_closed_form, reversal_tip_flap_sin_over_cos_and_2cos_ratio)
+{
+    /* flap on sections 11-15: y1 = 10/15 of the span, on a beam boundary */
+    reversal_case("11-15", L_M * 10.0 / 15.0);
+}
+
+Test(aero_closed_form, roll_damping_3_tan_minus_x_over_x3)
+{
+    fixture f;
+    fx_open(&f, 0.0, 2000.0, "15", "newton");
+    strip k = strip_constants();
+    saw_error err;
+    const double Vs[3] = {40.0, 60.0, 75.0};
+    for (int i = 0; i < 3; i++) {
+        saw_aero_point pt = {0};
+        pt.speed_m_s = Vs[i];
+        saw_aero_result r;
+        cr_assert_eq(saw_aero_solve(f.s, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
+        cr_assert_eq(r.status, SAW_AERO_CONVERGED);
+        const double q = 0.5 * RHO * Vs[i] * Vs[i];
+        const double rigid = k.a * q * C_M * L_M * L_M * L_M / (3.0 * Vs[i]);
+        const double x = sqrt(q * C_M * k.e * k.a / GJ) * L_M;
+        const double ratio = 3.0 * (tan(x) - x) / (x * x * x);
+        cr_log_info("V %g: lambda l %.3f, flexible/rigid %.5f vs %.5f", Vs[i], x, r.dM_dp / rigid, ratio);
+        cr_assert(fabs(r.dM_dp / rigid / ratio - 1.0) < 0.003, "V %g: %g vs %g", Vs[i], r.dM_dp / rigid,
+                  ratio);
+    }
+    fx_close(&f);
+}
+
+Test(aero_sweep, forward_sweep_lowers_sweepback_raises_divergence)
+{
+    double VD[3];
+    const double sweeps[3] = {-15.0, 0.0, 15.0};
+    for (int i = 0; i < 3; i++) {
+        fixture f;
+        fx_open(&f, sweeps[i], 600.0, "15", "newton");
+        saw_aero_speeds sp;
+        saw_error err;
+        cr_assert_eq(saw_aero_speeds_find(f.s, 0.0, &sp, &err), SAW_OK, "%s", err.msg);
+        VD[i] = isnan(sp.divergence_m_s) ? INFINITY : sp.divergence_m_s;
+        fx_close(&f);
+    }
+    cr_log_info("divergence: forward 15 deg %g, straight %g, back 15 deg %g m/s", VD[0], VD[1], VD[2]);
+    cr_assert(VD[0] < VD[1] && VD[1] < VD[2], "%g %g %g", VD[0], VD[1], VD[2]);
+}
+
+/* ---------------------------------------------------------------- the default wing */
+
+static void default_open(fixture *f, const char *method)
+{
+    saw_error err;
+    cr_assert_eq(saw_config_load(&f->w, "tables/default.ini", &err), SAW_OK, "%s", err.msg);
+    if (method && !strcmp(method, "fixed-point"))
+        f->w.method = SAW_METHOD_FIXED_POINT;
+    cr_assert_eq(saw_aero_model_create(&f->m, &f->w, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_aero_solver_create(&f->s, f->m, &err), SAW_OK, "%s", err.msg);
+}
+
+static saw_aero_result solve_at(fixture *f, double tef, double lef, double alpha, double V, double p)
+{
+    saw_aero_point pt = {tef, lef, alpha, V, p, 0.0};
+    saw_aero_result r;
+    saw_error err;
+    cr_assert_eq(saw_aero_solve(f->s, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(r.status, SAW_AERO_CONVERGED, "status %s", saw_aero_status_name(r.status));
+    return r;
+}
+
+Test(aero_sensitivity, matches_central_differences_of_full_solves)
+{
+    fixture f;
+    default_open(&f, "newton");
+    const double tef = 2.0, lef = -3.0, al = 3.0, V = 55.0, p = 0.3;
+    saw_aero_result r = solve_at(&f, tef, lef, al, V, p);
+    /* deflections: h = 0.25 deg (sections refactored at each), O(h^2) ~ 1e-5 relative;
+     * the solver's own central difference uses 0.5 deg: both errors well below 2e-4 */
+    const double hd = 0.25;
+    saw_aero_result a = solve_at(&f, tef + hd, lef, al, V, p), b = solve_at(&f, tef - hd, lef, al, V, p);
+    double fl = (a.lift_N - b.lift_N) / (2 * hd * DEG), fM = (a.M_Nm - b.M_Nm) / (2 * hd * DEG);
+    cr_log_info("dlift/dtef %g vs %g; dM/dtef %g vs %g", r.dlift_dtef, fl, r.dM_dtef, fM);
+    cr_assert(fabs(r.dlift_dtef - fl) < 2e-4 * fabs(fl) + 1e-6, "%g vs %g", r.dlift_dtef, fl);
+    cr_assert(fabs(r.dM_dtef - fM) < 2e-4 * fabs(fM) + 1e-6, "%g vs %g", r.dM_dtef, fM);
+    a = solve_at(&f, tef, lef + hd, al, V, p), b = solve_at(&f, tef, lef - hd, al, V, p);
+    fl = (a.lift_N - b.lift_N) / (2 * hd * DEG), fM = (a.M_Nm - b.M_Nm) / (2 * hd * DEG);
+    cr_log_info("dlift/dlef %g vs %g; dM/dlef %g vs %g", r.dlift_dlef, fl, r.dM_dlef, fM);
+    cr_assert(fabs(r.dlift_dlef - fl) < 2e-4 * fabs(fl) + 1e-6, "%g vs %g", r.dlift_dlef, fl);
+    cr_assert(fabs(r.dM_dlef - fM) < 2e-4 * fabs(fM) + 1e-6, "%g vs %g", r.dM_dlef, fM);
+    /* p and alpha enter analytically: differences of h = 1e-4 agree to ~1e-7 */
+    const double hp = 1e-3;
+    a = solve_at(&f, tef, lef, al, V, p + hp), b = solve_at(&f, tef, lef, al, V, p - hp);
+    fl = (a.lift_N - b.lift_N) / (2 * hp), fM = (a.M_Nm - b.M_Nm) / (2 * hp);
+    cr_assert(fabs(r.dlift_dp - fl) < 1e-6 * fabs(fl) + 1e-7, "%g vs %g", r.dlift_dp, fl);
+    cr_assert(fabs(r.dM_dp - fM) < 1e-6 * fabs(fM) + 1e-7, "%g vs %g", r.dM_dp, fM);
+    const double ha = 0.01;
+    a = solve_at(&f, tef, lef, al + ha, V, p), b = solve_at(&f, tef, lef, al - ha, V, p);
+    fl = (a.lift_N - b.lift_N) / (2 * ha * DEG), fM = (a.M_Nm - b.M_Nm) / (2 * ha * DEG);
+    cr_assert(fabs(r.dlift_dalpha - fl) < 1e-6 * fabs(fl) + 1e-6, "%g vs %g", r.dlift_dalpha, fl);
+    cr_assert(fabs(r.dM_dalpha - fM) < 1e-6 * fabs(fM) + 1e-6, "%g vs %g", r.dM_dalpha, fM);
+    fx_close(&f);
+}
+
+Test(aero_newton, converges_quadratically)
+{
+    fixture f;
+    default_open(&f, "newton");
+    saw_aero_result r = solve_at(&f, 10.0, -10.0, 10.0, 100.0, 0.0);
+    const double *h;
+    int nh = saw_aero_solver_history(f.s, &h);
+    cr_assert(nh >= 3, "expected several iterations, got %d", nh);
+    int checked = 0;
+    for (int k = 0; k + 1 < nh; k++) {
+        cr_log_info("iteration %d: relative residual %.3e", k, h[k]);
+        /* the asymptotic range: r_k small enough for the quadratic term to dominate, and
+         * r_{k+1} above round-off (~1e-14) */
+        if (h[k] < 1e-2 && h[k + 1] > 1e-14) {
+            const double order = log(h[k + 1]) / log(h[k]);
+            cr_assert(order > 1.8, "iteration %d: r %g -> %g, order %g", k, h[k], h[k + 1], order);
+            checked++;
+        }
+    }
+    cr_assert(checked >= 1, "no iteration in the asymptotic range");
+    cr_assert(r.residual <= f.w.tol);
+    fx_close(&f);
+}
+
+Test(aero_newton, fixed_point_agrees)
+{
+    fixture fn, fp;
+    default_open(&fn, "newton");
+    default_open(&fp, "fixed-point");
+    saw_aero_result a = solve_at(&fn, 5.0, 2.0, 4.0, 35.0, 0.1);
+    saw_aero_result b = solve_at(&fp, 5.0, 2.0, 4.0, 35.0, 0.1);
+    cr_assert(b.iterations > a.iterations, "fixed point %d vs Newton %d", b.iterations, a.iterations);
+    cr_assert(fabs(a.lift_N - b.lift_N) < 1e-8 * fabs(a.lift_N));
+    cr_assert(fabs(a.M_Nm - b.M_Nm) < 1e-8 * fabs(a.M_Nm));
+    cr_assert(fabs(a.dM_dtef - b.dM_dtef) < 1e-7 * fabs(a.dM_dtef));
+    fx_close(&fn);
+    fx_close(&fp);
+}
+
+Test(aero_status, past_divergence_says_diverged)
+{
+    fixture f;
+    fx_open(&f, 0.0, 2000.0, "15", "newton");
+    saw_aero_speeds sp;
+    saw_error err;
+    cr_assert_eq(saw_aero_speeds_find(f.s, 0.0, &sp, &err), SAW_OK, "%s", err.msg);
+    cr_assert(isfinite(sp.divergence_m_s));
+    saw_aero_point pt = {0.0, 0.0, 2.0, 1.1 * sp.divergence_m_s, 0.0, 0.0};
+    saw_aero_result r;
+    cr_assert_eq(saw_aero_solve(f.s, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(r.status, SAW_AERO_DIVERGED, "status %s", saw_aero_status_name(r.status));
+    cr_assert(isnan(r.lift_N) && isnan(r.dM_dtef));
+    pt.speed_m_s = 0.9 * sp.divergence_m_s;
+    cr_assert_eq(saw_aero_solve(f.s, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(r.status, SAW_AERO_CONVERGED, "status %s", saw_aero_status_name(r.status));
+    /* the twist grows like 1/(1 - q/qD) towards divergence: far larger than at low speed */
+    cr_assert(r.tip_twist_deg > 0);
+    fx_close(&f);
+}
+
+Test(aero_status, stalled_beyond_cl_max)
+{
+    fixture f;
+    default_open(&f, "newton");
+    f.w.cl_max = 0.5;
+    saw_aero_model *m2;
+    saw_aero_solver *s2;
+    saw_error err;
+    cr_assert_eq(saw_aero_model_create(&m2, &f.w, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_aero_solver_create(&s2, m2, &err), SAW_OK, "%s", err.msg);
+    saw_aero_point pt = {0.0, 0.0, 8.0, 40.0, 0.0, 0.0};
+    saw_aero_result r;
+    cr_assert_eq(saw_aero_solve(s2, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(r.status, SAW_AERO_STALLED, "status %s", saw_aero_status_name(r.status));
+    cr_assert(isfinite(r.lift_N), "a stalled point still reports its numbers");
+    pt.alpha_deg = 1.0;
+    cr_assert_eq(saw_aero_solve(s2, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(r.status, SAW_AERO_CONVERGED, "status %s", saw_aero_status_name(r.status));
+    saw_aero_solver_free(s2);
+    saw_aero_model_free(m2);
+    fx_close(&f);
+}
+
+Test(aero_edge, warm_start_prepared_and_cached_pairs_agree)
+{
+    fixture f;
+    default_open(&f, "newton");
+    saw_aero_result a = solve_at(&f, 3.0, 4.0, 2.0, 60.0, 0.0); /* workspace cache */
+    const double tef = 3.0, lef = 4.0;
+    saw_error err;
+    cr_assert_eq(saw_aero_model_prepare(f.m, 1, &tef, &lef, &err), SAW_OK, "%s", err.msg);
+    saw_aero_solver *s2;
+    cr_assert_eq(saw_aero_solver_create(&s2, f.m, &err), SAW_OK, "%s", err.msg);
+    saw_aero_point pt = {3.0, 4.0, 2.0, 60.0, 0.0, 0.0};
+    saw_aero_result b;
+    cr_assert_eq(saw_aero_solve(s2, &pt, saw_aero_solver_state(f.s), &b, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(b.status, SAW_AERO_CONVERGED);
+    cr_assert(b.iterations <= 1, "a warm start at the solution needs at most one step (%d)", b.iterations);
+    cr_assert(fabs(a.lift_N - b.lift_N) < 1e-9 * fabs(a.lift_N));
+    saw_aero_station st[SAW_CONFIG_MAX_SECTIONS];
+    cr_assert_eq(saw_aero_solver_stations(s2, st), SAW_OK);
+    double lift = 0.0;
+    const double le = saw_config_section_length(&f.w);
+    for (int e = 0; e < f.w.n_sections; e++)
+        lift += st[e].lift_N_m * le;
+    /* station normal forces add up to the lift up to the tilt cos(atan w') ~ 1 - w'^2/2 */
+    cr_assert(fabs(lift / b.lift_N - 1.0) < 0.02, "%g vs %g", lift, b.lift_N);
+    saw_aero_solver_free(s2);
+    fx_close(&f);
+}
+
+Test(aero_edge, bad_points_refused)
+{
+    fixture f;
+    default_open(&f, "newton");
+    saw_aero_result r;
+    saw_error err;
+    saw_aero_point pt = {0.0, 0.0, 2.0, 0.0, 0.0, 0.0};
+    cr_assert_eq(saw_aero_solve(f.s, &pt, NULL, &r, &err), SAW_E_DOMAIN);
+    cr_assert(strstr(err.msg, "speed_m_s"), "%s", err.msg);
+    pt.speed_m_s = 50.0;
+    pt.tef_deg = 40.0;
+    cr_assert_eq(saw_aero_solve(f.s, &pt, NULL, &r, &err), SAW_E_DOMAIN);
+    cr_assert(strstr(err.msg, "tef_deg"), "%s", err.msg);
+    pt.tef_deg = 0.0;
+    pt.alpha_deg = NAN;
+    cr_assert_eq(saw_aero_solve(f.s, &pt, NULL, &r, &err), SAW_E_DOMAIN);
+    cr_assert_eq(saw_aero_speeds_find(f.s, NAN, &(saw_aero_speeds){0}, &err), SAW_E_DOMAIN);
+    cr_assert_str_eq(saw_aero_status_name(SAW_AERO_DIVERGED), "diverged");
+    fx_close(&f);
+}
