@@ -162,7 +162,6 @@ static int put_int_attr(hid_t obj, const char *name, int v)
     return put_num_attr(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT32, &x);
 }
 
-static const char *const axis_units[SAW_TABLE_NAXES] = {"deg", "deg", "deg", "m/s"};
 static const char *const axis_desc[SAW_TABLE_NAXES] = {
     "trailing-edge surface deflection, > 0 trailing edge down",
     "leading-edge surface deflection, > 0 leading edge down (droop)",
@@ -254,7 +253,7 @@ static int write_body(writer *w, const char *path, const saw_sweep_grid *g, cons
             H5Sclose(s);
         w->axis[k] = d;
         if (d < 0 || H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, g->v[k]) < 0 ||
-            put_str_attr(d, "units", axis_units[k]) != 0 ||
+            put_str_attr(d, "units", saw_table_axis_units[k]) != 0 ||
             put_str_attr(d, "description", axis_desc[k]) != 0 ||
             H5DSset_scale(d, saw_table_axis_names[k]) < 0)
             return saw_error_set(err, SAW_E_HDF5, "%s: cannot write axis '%s': %s", path,

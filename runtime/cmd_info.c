@@ -1,12 +1,211 @@
-/* cmd_info.c -- saw-sim info (under construction). */
+/*
+ * cmd_info.c -- saw-sim info: describe a table (axes, outputs, units, provenance, status
+ * counts), after the loader's full validation. Optionally checks it against a config.
+ */
+#include <getopt.h>
+#include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "cmd.h"
+#include "saw/config.h"
+#include "saw/table.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: saw-sim info TABLE.h5 [--config FILE] [--json]\n"
+            "\n"
+            "Load and validate a table and describe it: axes (points, range, spacing, units),\n"
+            "outputs (units, description), provenance attributes, aircraft constants, and how\n"
+            "many points converged, did not converge, diverged or stalled.\n"
+            "\n"
+            "  -c, --config FILE  refuse the table if it was not generated from this config\n"
+            "                     (its canonical SHA-256 differs: stale)\n"
+            "      --json         one JSON object on stdout\n"
+            "  -h, --help         this help\n"
+            "\n"
+            "Exit status: 0 ok, 2 bad usage, or a table/config that cannot be used.\n");
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; s && *s; s++) {
+        if (*s == '"' || *s == '\\')
+            fprintf(f, "\\%c", *s);
+        else if (*s == '\n')
+            fputs("\\n", f);
+        else if ((unsigned char)*s < 0x20)
+            fprintf(f, "\\u%04x", *s);
+        else
+            fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+static void json_num(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, "%.17g", v);
+    else
+        fputs("null", f);
+}
+
+static const char *const status_names[4] = {"converged", "not_converged", "diverged", "stalled"};
 
 int saw_sim_cmd_info(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "saw-sim info: not built yet\n");
-    return 2;
+    static const struct option longopts[] = {{"config", required_argument, NULL, 'c'},
+                                             {"json", no_argument, NULL, 'j'},
+                                             {"help", no_argument, NULL, 'h'},
+                                             {NULL, 0, NULL, 0}};
+    const char *config = NULL;
+    int json = 0, ch;
+    optind = 1;
+    while ((ch = getopt_long(argc, argv, "c:h", longopts, NULL)) != -1) {
+        switch (ch) {
+        case 'c':
+            config = optarg;
+            break;
+        case 'j':
+            json = 1;
+            break;
+        case 'h':
+            usage(stdout);
+            return 0;
+        default:
+            fprintf(stderr, "saw-sim info: bad option (try saw-sim info --help)\n");
+            return 2;
+        }
+    }
+    if (optind != argc - 1) {
+        fprintf(stderr, "saw-sim info: expected one TABLE.h5 argument (try --help)\n");
+        return 2;
+    }
+    const char *path = argv[optind];
+    saw_error err;
+    saw_error_clear(&err);
+    char hash[65];
+    saw_table_load_options lo = {NULL};
+    if (config) {
+        saw_wing w;
+        if (saw_config_load(&w, config, &err) != SAW_OK) {
+            fprintf(stderr, "saw-sim info: %s\n", err.msg);
+            return 2;
+        }
+        int rc = saw_config_hash(&w, hash, &err);
+        saw_config_free(&w);
+        if (rc != SAW_OK) {
+            fprintf(stderr, "saw-sim info: %s\n", err.msg);
+            return 2;
+        }
+        lo.config_sha256 = hash;
+    }
+    saw_table *t = NULL;
+    if (saw_table_load(&t, path, &lo, &err) != SAW_OK) {
+        fprintf(stderr, "saw-sim info: %s\n", err.msg);
+        return 2;
+    }
+
+    long nn = saw_table_nodes(t), count[4] = {0, 0, 0, 0};
+    long it_min = -1, it_max = 0;
+    double it_sum = 0;
+    const int32_t *st = saw_table_status(t), *its = saw_table_iterations(t);
+    for (long i = 0; i < nn; i++) {
+        count[st[i]]++; /* loader guarantees 0..3 */
+        if (it_min < 0 || its[i] < it_min)
+            it_min = its[i];
+        if (its[i] > it_max)
+            it_max = its[i];
+        it_sum += its[i];
+    }
+    const saw_table_column *cols = saw_table_columns();
+    const char *provenance[] = {"generator_version", "created_utc",  "config_sha256",
+                                "solver_method",     "solver_tol",   "solver_max_iter",
+                                "solver_panels",     "warm_start",   "threads",
+                                "wall_time_s"};
+    const char *aircraft[] = {"S_m2", "b_m", "Ixx_kgm2", "rho_kg_m3", "mass_kg"};
+    const int nprov = (int)(sizeof provenance / sizeof provenance[0]);
+    const int nair = (int)(sizeof aircraft / sizeof aircraft[0]);
+
+    if (json) {
+        printf("{\"path\": ");
+        json_str(stdout, path);
+        printf(", \"schema_version\": %d, \"nodes\": %ld, \"axes\": [", SAW_TABLE_SCHEMA_VERSION,
+               nn);
+        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+            const double *v = saw_table_axis(t, a);
+            int n = saw_table_axis_len(t, a);
+            printf("%s{\"name\": \"%s\", \"units\": \"%s\", \"n\": %d, \"uniform\": %s, "
+                   "\"values\": [",
+                   a ? ", " : "", saw_table_axis_names[a], saw_table_axis_units[a], n,
+                   saw_table_axis_uniform(t, a) ? "true" : "false");
+            for (int i = 0; i < n; i++) {
+                printf("%s", i ? ", " : "");
+                json_num(stdout, v[i]);
+            }
+            printf("]}");
+        }
+        printf("], \"outputs\": [");
+        for (int k = 0; k < SAW_TABLE_NOUT; k++) {
+            printf("%s{\"name\": \"%s\", \"units\": ", k ? ", " : "", cols[k].name);
+            json_str(stdout, cols[k].units);
+            printf(", \"description\": ");
+            json_str(stdout, cols[k].description);
+            printf("}");
+        }
+        printf("], \"status\": {");
+        for (int s = 0; s < 4; s++)
+            printf("%s\"%s\": %ld", s ? ", " : "", status_names[s], count[s]);
+        printf("}, \"iterations\": {\"min\": %ld, \"mean\": %.6g, \"max\": %ld}",
+               it_min, nn ? it_sum / (double)nn : 0.0, it_max);
+        printf(", \"attributes\": {");
+        for (int i = 0; i < saw_table_attr_count(t); i++) {
+            const char *nm = saw_table_attr_name(t, i);
+            printf("%s\"%s\": ", i ? ", " : "", nm);
+            const char *s = saw_table_attr(t, nm);
+            if (s)
+                json_str(stdout, s);
+            else
+                json_num(stdout, saw_table_attr_num(t, nm));
+        }
+        printf("}}\n");
+    } else {
+        printf("table %s (schema %d, %ld nodes)\n\naxes:\n", path, SAW_TABLE_SCHEMA_VERSION, nn);
+        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+            const double *v = saw_table_axis(t, a);
+            int n = saw_table_axis_len(t, a);
+            char name[32];
+            snprintf(name, sizeof name, "grid_%s", saw_table_axis_names[a]);
+            const char *spec = saw_table_attr(t, name);
+            printf("  %-10s %4d points  %g .. %g %-4s %-12s %s\n", saw_table_axis_names[a], n,
+                   v[0], v[n - 1], saw_table_axis_units[a],
+                   saw_table_axis_uniform(t, a) ? "uniform" : "non-uniform", spec ? spec : "");
+        }
+        printf("\noutputs (per node, in this order):\n");
+        for (int k = 0; k < SAW_TABLE_NOUT; k++)
+            printf("  %-16s [%s] %s\n", cols[k].name, cols[k].units, cols[k].description);
+        printf("\nstatus: %ld converged, %ld not converged, %ld diverged, %ld stalled\n",
+               count[0], count[1], count[2], count[3]);
+        printf("iterations: min %ld, mean %.2f, max %ld\n", it_min,
+               nn ? it_sum / (double)nn : 0.0, it_max);
+        printf("\nprovenance:\n");
+        for (int i = 0; i < nprov; i++) {
+            const char *s = saw_table_attr(t, provenance[i]);
+            double x = saw_table_attr_num(t, provenance[i]);
+            if (s)
+                printf("  %-18s %s\n", provenance[i], s);
+            else if (!isnan(x))
+                printf("  %-18s %.10g\n", provenance[i], x);
+        }
+        const char *text = saw_table_attr(t, "config_text");
+        printf("  %-18s %zu bytes (saw-sim info --json shows it)\n", "config_text",
+               text ? strlen(text) : 0);
+        printf("\naircraft constants of the derived columns:\n");
+        for (int i = 0; i < nair; i++)
+            printf("  %-18s %.10g\n", aircraft[i], saw_table_attr_num(t, aircraft[i]));
+    }
+    saw_table_free(t);
+    return 0;
 }

@@ -127,6 +127,17 @@ const double *saw_table_axis(const saw_table *t, int axis)
     return axis >= 0 && axis < SAW_TABLE_NAXES ? t->ax[axis] : NULL;
 }
 const double *saw_table_data(const saw_table *t) { return t->data; }
+const char *const saw_table_axis_units[SAW_TABLE_NAXES] = {"deg", "deg", "deg", "m/s"};
+int saw_table_axis_uniform(const saw_table *t, int axis)
+{
+    return axis >= 0 && axis < SAW_TABLE_NAXES ? t->uniform[axis] : 0;
+}
+int saw_table_attr_count(const saw_table *t) { return t->nattrs; }
+const char *saw_table_attr_name(const saw_table *t, int i)
+{
+    return i >= 0 && i < t->nattrs ? t->attrs[i].name : NULL;
+}
+long saw_table_nodes(const saw_table *t) { return (long)t->nodes; }
 const int32_t *saw_table_status(const saw_table *t) { return t->status; }
 const int32_t *saw_table_iterations(const saw_table *t) { return t->iterations; }
 

@@ -107,4 +107,16 @@ void saw_table_cursor_init(saw_table_cursor *c, int refuse);
 int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
                      double out[SAW_TABLE_NOUT]);
 
+/* Added by the table module (declarations only appended below this line). */
+
+/* Units of the axes, in the order of SAW_AX_* ("deg", "deg", "deg", "m/s"). */
+extern const char *const saw_table_axis_units[SAW_TABLE_NAXES];
+/* 1 if the axis is equally spaced (to 1e-9 of its step): O(1) bracketing. */
+int saw_table_axis_uniform(const saw_table *t, int axis);
+/* Root attributes in name order: count, i-th name (NULL if out of range). */
+int saw_table_attr_count(const saw_table *t);
+const char *saw_table_attr_name(const saw_table *t, int i);
+/* Number of grid nodes (product of the axis lengths). */
+long saw_table_nodes(const saw_table *t);
+
 #endif
