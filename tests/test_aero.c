@@ -22,6 +22,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 
 #include "saw/aero.h"
 #include "saw/config.h"
@@ -435,4 +436,103 @@ Test(aero_edge, bad_points_refused)
     cr_assert_eq(saw_aero_speeds_find(f.s, NAN, &(saw_aero_speeds){0}, &err), SAW_E_DOMAIN);
     cr_assert_str_eq(saw_aero_status_name(SAW_AERO_DIVERGED), "diverged");
     fx_close(&f);
+}
+
+/* ---------------------------------------------------------------- the programs: default wing windows */
+
+/* Run a saw-gen command line (after "saw-gen") and capture stdout; returns exit status. */
+static int run_gen(const char *args, char *out, size_t cap)
+{
+    const char *bin = getenv("SAW_BIN");
+    cr_assert(bin && *bin, "SAW_BIN must point at the folder with saw-gen");
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "'%s/saw-gen' %s 2>/dev/null", bin, args);
+    FILE *p = popen(cmd, "r");
+    cr_assert(p, "popen %s", cmd);
+    size_t n = fread(out, 1, cap - 1, p);
+    out[n] = '\0';
+    int st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* The number after "key": in a flat JSON object (null -> NaN). */
+static double json_get(const char *js, const char *key)
+{
+    char pat[128];
+    snprintf(pat, sizeof pat, "\"%s\":", key);
+    const char *p = strstr(js, pat);
+    cr_assert(p, "key %s missing in %s", key, js);
+    p += strlen(pat);
+    while (*p == ' ')
+        p++;
+    if (!strncmp(p, "null", 4))
+        return NAN;
+    return strtod(p, NULL);
+}
+
+static double solve_json(double tef, double lef, double alpha, double V, const char *key)
+{
+    char args[256], out[4096];
+    snprintf(args, sizeof args, "solve --tef-deg %g --lef-deg %g --alpha-deg %g --speed-m-s %g --json", tef, lef,
+             alpha, V);
+    cr_assert_eq(run_gen(args, out, sizeof out), 0, "saw-gen %s failed: %s", args, out);
+    return json_get(out, key);
+}
+
+Test(aero_default_wing, te_reversal_50_62_conventional_below_reversed_above)
+{
+    char out[4096];
+    cr_assert_eq(run_gen("speeds --alpha-deg 2 --json", out, sizeof out), 0, "%s", out);
+    const double vr = json_get(out, "te_reversal_m_s");
+    cr_log_info("TE reversal at alpha 2: %.2f m/s", vr);
+    cr_assert(vr >= 50.0 && vr <= 62.0, "TE reversal %g m/s outside 50..62", vr);
+    for (double V = 20.0; V < vr - 1.0; V += 10.0)
+        cr_assert(solve_json(0, 0, 2, V, "dM_dtef_Nm_rad") > 0, "TE not conventional at %g m/s", V);
+    for (double V = vr + 2.0; V <= 100.0; V += 7.0)
+        cr_assert(solve_json(0, 0, 2, V, "dM_dtef_Nm_rad") < 0, "TE not reversed at %g m/s", V);
+    cr_assert(solve_json(0, 0, 2, 100, "dM_dtef_Nm_rad") < 0, "TE not reversed at 100 m/s");
+}
+
+Test(aero_default_wing, critical_speed_40_58_below_te_roll_reversal)
+{
+    char out[4096];
+    cr_assert_eq(run_gen("speeds --alpha-deg 0.4 --json", out, sizeof out), 0, "%s", out);
+    const double vc = json_get(out, "critical_m_s"), vr = json_get(out, "te_reversal_m_s");
+    cr_log_info("critical %.2f m/s, TE roll reversal %.2f m/s at alpha 0.4", vc, vr);
+    cr_assert(vc >= 40.0 && vc <= 58.0, "critical speed %g outside 40..58", vc);
+    cr_assert(vc < vr, "tip-only surface: lift reverses (%g) below the rolling moment (%g)", vc, vr);
+}
+
+Test(aero_default_wing, le_effectiveness_grows_no_reversal_no_divergence)
+{
+    char out[4096];
+    cr_assert_eq(run_gen("speeds --alpha-deg 2 --json", out, sizeof out), 0, "%s", out);
+    cr_assert(isnan(json_get(out, "le_reversal_m_s")), "LE reverses at %g", json_get(out, "le_reversal_m_s"));
+    cr_assert(isnan(json_get(out, "divergence_m_s")), "divergence at %g", json_get(out, "divergence_m_s"));
+    cr_assert(json_get(out, "v_max_m_s") >= 150.0, "the search must reach 150 m/s");
+    double prev = 0.0;
+    for (double V = 20.0; V <= 100.0; V += 10.0) {
+        const double d = fabs(solve_json(0, 0, 2, V, "dM_dlef_Nm_rad"));
+        cr_assert(d > prev, "|dM/dlef| %g at %g m/s not above %g", d, V, prev);
+        prev = d;
+    }
+}
+
+Test(aero_default_wing, wing_lift_alpha5_100ms_1000_3500N)
+{
+    const double lift = 2.0 * solve_json(0, 0, 5, 100, "lift_N");
+    cr_log_info("whole-wing lift at alpha 5, 100 m/s: %.1f N", lift);
+    cr_assert(lift >= 1000.0 && lift <= 3500.0, "wing lift %g N", lift);
+}
+
+Test(aero_programs, bad_usage_exits_2_with_one_line)
+{
+    char out[4096];
+    cr_assert_eq(run_gen("solve --tef-deg 0 --lef-deg 0 --alpha-deg 2", out, sizeof out), 2);
+    cr_assert_eq(run_gen("solve --tef-deg x --lef-deg 0 --alpha-deg 2 --speed-m-s 40", out, sizeof out), 2);
+    cr_assert_eq(run_gen("solve --tef-deg 30 --lef-deg 0 --alpha-deg 2 --speed-m-s 40", out, sizeof out), 2);
+    cr_assert_eq(run_gen("speeds", out, sizeof out), 2);
+    cr_assert_eq(run_gen("curves --figure 5 -o /tmp/x.csv", out, sizeof out), 2);
+    cr_assert_eq(run_gen("solve --help", out, sizeof out), 0);
+    cr_assert(strstr(out, "--stations") && strstr(out, "--p-rad-s"));
 }
