@@ -18,23 +18,8 @@
 
 #include "saw/error.h"
 
-/* Closed contour nodes, upper TE -> LE -> lower TE (Selig order), chord-normalised. */
-typedef struct saw_airfoil {
-    int n;      /* number of nodes */
-    double *x;  /* [-] x/c */
-    double *y;  /* [-] y/c */
-    char name[128];
-} saw_airfoil;
-
-/* Build an airfoil from a spec: "NACA0012", "NACA2412", "NACA23012" (add "-blunt" for the
- * standard open trailing edge; default sharp, closed) or a Selig .dat file path.
- * A malformed file is refused with "file:line: reason". */
-int saw_airfoil_load(saw_airfoil *af, const char *spec, saw_error *err);
-void saw_airfoil_free(saw_airfoil *af);
-
-/* Re-panel to n_nodes nodes clustered at LE and TE along a spline through the given points
- * (n_nodes == 0: copy the points untouched). out is allocated. */
-int saw_airfoil_repanel(const saw_airfoil *in, int n_nodes, saw_airfoil *out, saw_error *err);
+/* saw_airfoil, saw_airfoil_load, saw_airfoil_free, saw_airfoil_repanel: see airfoil.h. */
+#include "saw/airfoil.h"
 
 enum { SAW_SECTION_SMOOTH = 0, SAW_SECTION_HINGED = 1 }; /* equal to SAW_SHAPE_* */
 
@@ -82,5 +67,16 @@ void saw_section_cp(const saw_section *s, double alpha_rad, double *xm, double *
 /* The deflected nodes (npanels + 1 of them). */
 const double *saw_section_x(const saw_section *s);
 const double *saw_section_y(const saw_section *s);
+
+/* Cp at the nodes (npanels + 1 of them) at alpha: 1 - gamma^2 (the surface speed equals
+ * the local vortex strength, the body's interior being at rest). */
+void saw_section_cp_nodes(const saw_section *s, double alpha_rad, double *cp);
+
+/* The reference for the superposition: assemble and factor the panel system afresh, solve
+ * it for the freestream at alpha and for that right-hand side's alpha-derivative, and
+ * integrate Cl, Cm (and their alpha-derivatives) directly from that vorticity. Costs a
+ * factorization -- for tests and validation, not inner loops. */
+int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_c,
+                            saw_section_coef *out, saw_error *err);
 
 #endif

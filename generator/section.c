@@ -1,0 +1,635 @@
+/*
+ * section.c -- 2-D section aerodynamics (see saw/section.h, DESIGN.md §4).
+ *
+ * Geometry: the base contour is re-panelled (airfoil.c), then the TE and LE surfaces are
+ * deflected by a map of the plane (below), then the linear-vorticity panel method of
+ * Katz & Plotkin, "Low-Speed Aerodynamics" 2nd ed. §11.4 is factored once:
+ *
+ *   nodes P_0..P_n (upper TE -> LE -> lower TE, counter-clockwise), panels j = P_j P_{j+1};
+ *   vortex strength gamma linear on each panel between nodal values g_j (counter-clockwise
+ *   positive); zero normal velocity at every panel mid-point (n equations) and the Kutta
+ *   condition g_0 + g_n = 0 (K&P eq. 11.48): an (n+1) x (n+1) system, factored with
+ *   LAPACKE_dgetrf and solved for the freestreams (1, 0) and (0, 1): g = cos a g0 + sin a g90.
+ *
+ * With the normal-velocity condition met on the closed contour the flow inside the body is
+ * at rest, so the outer surface speed along the contour direction is the local vortex
+ * strength: Cp_j = 1 - g_j^2 at the nodes (K&P §11.4, "Q_t = gamma").
+ *
+ * Loads (per unit chord, chord = 1, V = 1):
+ *   Cl   = 2 Gamma_cw = -2 sum_j l_j (g_j + g_{j+1})/2         Kutta-Joukowski, linear in g
+ *   C_N, Cm_LE from the pressure integral, Cp linear between nodes on each panel; they are
+ *   quadratic in (cos a, sin a):  Q(a) = cos^2 a Q0 + 2 cos a sin a Q1 + sin^2 a Q2.
+ *   Cm about (x_ref, 0) = Cm_LE + x_ref C_N (C_N along body +y; Cm + nose up).
+ * So evaluation at any alpha is two trig functions and a dozen multiplications.
+ *
+ * Control surfaces (DESIGN.md §2: TE > 0 trailing edge down, LE > 0 leading edge down).
+ * Local coordinates of a surface with hinge H = (x_h, y_c(x_h)) on the camber line:
+ * u = dir (x - x_h) >= 0 along the surface away from the hinge (dir = +1 TE, -1 LE),
+ * v = y - y_c(x_h); E = the surface's chord fraction (1 - x_h for TE, x_h for LE).
+ *   hinged:  (u, v) -> (u cos d + v sin d, -u sin d + v cos d): rigid rotation about H.
+ *            A node is put exactly at x_h on each surface; at the junction the side that
+ *            opens is bridged by the straight segment from the hinge node to its rotated
+ *            image, the side that closes is cut at the crossing of the fixed and rotated
+ *            surfaces (the classical hinged-flap geometry, as XFOIL's FLAP command).
+ *   smooth:  the chord-parallel reference line v = 0 through H bends into the parabola
+ *            B(u) = (u, 0) + (u/E)^2 D,  D = (E (cos d - 1), -E sin d),
+ *            whose end (u = E) lands exactly where the rigid rotation puts it and whose
+ *            slope is continuous (zero change) at the hinge; each point keeps its offset v
+ *            along the bent line's unit normal N(u): (u, v) -> B(u) + v N(u).
+ *            So d is precisely the rotation of the hinge -> surface-end chord, identical in
+ *            the two shapes; the smooth surface's end slope is about 2d. Upper and lower
+ *            surfaces share one continuous map: no gap, no kink; thickness stays normal to
+ *            the bent camber reference (exactly so for a symmetric section).
+ * Both maps are the identity for u <= 0, so the two surfaces never interact.
+ */
+#include "saw/section.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+#define DEG (PI / 180.0)
+#define SECTION_MAX_DEFLECTION_DEG 45.0
+
+struct saw_section {
+    int n;             /* panels; n + 1 nodes */
+    double *x, *y;     /* [-] deflected nodes, n + 1 each */
+    double *g0, *g90;  /* [-] nodal vortex strength / V for alpha = 0 and 90 deg, n + 1 */
+    double cl0, cl90;  /* [-] Cl = cos a cl0 + sin a cl90 (Kutta-Joukowski) */
+    double cm[3];      /* [-] Cm about the LE = cos^2 cm0 + 2 cos sin cm1 + sin^2 cm2 */
+    double cn[3];      /* [-] normal-force coefficient (body +y), same form */
+};
+
+void saw_section_options_default(saw_section_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->panels = 160;
+    o->tef_deg = 0.0;
+    o->lef_deg = 0.0;
+    o->te_hinge_xc = 0.75;
+    o->le_hinge_xc = 0.15;
+    o->te_shape = SAW_SECTION_SMOOTH;
+    o->le_shape = SAW_SECTION_SMOOTH;
+}
+
+void saw_section_free(saw_section *s)
+{
+    if (!s)
+        return;
+    free(s->x);
+    free(s);
+}
+
+/* ---------------------------------------------------------------- geometry */
+
+/* Growable node list. */
+typedef struct pts {
+    int n, cap;
+    double *x, *y;
+} pts;
+
+static int pts_push(pts *p, double x, double y)
+{
+    if (p->n == p->cap) {
+        int cap = p->cap ? 2 * p->cap : 64;
+        double *nx = realloc(p->x, (size_t)cap * sizeof *nx);
+        if (!nx)
+            return SAW_E_NOMEM;
+        p->x = nx;
+        double *ny = realloc(p->y, (size_t)cap * sizeof *ny);
+        if (!ny)
+            return SAW_E_NOMEM;
+        p->y = ny;
+        p->cap = cap;
+    }
+    p->x[p->n] = x;
+    p->y[p->n] = y;
+    p->n++;
+    return SAW_OK;
+}
+
+static void pts_free(pts *p)
+{
+    free(p->x);
+    free(p->y);
+    memset(p, 0, sizeof *p);
+}
+
+/* y of the node polygon at station x on the upper (upper = 1) or lower surface. */
+static double polygon_y(const saw_airfoil *af, double x, int upper)
+{
+    int ile = saw_airfoil_le_index(af);
+    int lo = upper ? 0 : ile, hi = upper ? ile : af->n - 1;
+    for (int i = lo; i < hi; i++) {
+        double xa = af->x[i], xb = af->x[i + 1];
+        if ((xa - x) * (xb - x) <= 0 && xa != xb)
+            return af->y[i] + (x - xa) / (xb - xa) * (af->y[i + 1] - af->y[i]);
+    }
+    return af->y[upper ? 0 : af->n - 1];
+}
+
+/* One control surface. */
+typedef struct flap {
+    double xh, yh; /* [-] hinge point on the camber line */
+    double E;      /* [-] chord fraction beyond the hinge */
+    int dir;       /* +1 TE (aft of hinge), -1 LE (ahead of hinge) */
+    double d;      /* [rad] deflection, > 0 surface end down */
+    int shape;     /* SAW_SECTION_SMOOTH or SAW_SECTION_HINGED */
+} flap;
+
+/* Map a point by the surface's deflection (identity for u <= 0); returns 1 if moved. */
+static int flap_map(const flap *f, double x, double y, double *xo, double *yo)
+{
+    double u = f->dir * (x - f->xh), v = y - f->yh, up, vp;
+    if (!(u > 0)) {
+        *xo = x, *yo = y;
+        return 0;
+    }
+    double c = cos(f->d), s = sin(f->d);
+    if (f->shape == SAW_SECTION_HINGED) {
+        up = u * c + v * s;
+        vp = -u * s + v * c;
+    } else {
+        double Dx = f->E * (c - 1.0), Dy = -f->E * s, sig = u / f->E;
+        double Tx = 1.0 + 2.0 * sig * Dx / f->E, Ty = 2.0 * sig * Dy / f->E;
+        double Tn = hypot(Tx, Ty);
+        up = u + sig * sig * Dx - v * Ty / Tn;
+        vp = sig * sig * Dy + v * Tx / Tn;
+    }
+    *xo = f->xh + f->dir * up;
+    *yo = f->yh + vp;
+    return 1;
+}
+
+/* Segment intersection parameter: P = a + t (b - a) = c + r (d - c), both in [0, 1]. */
+static int seg_intersect(double ax, double ay, double bx, double by, double cx, double cy,
+                         double dx, double dy, double *px, double *py)
+{
+    double ex = bx - ax, ey = by - ay, fx = dx - cx, fy = dy - cy;
+    double den = ex * fy - ey * fx;
+    if (den == 0.0)
+        return 0;
+    double t = ((cx - ax) * fy - (cy - ay) * fx) / den;
+    double r = ((cx - ax) * ey - (cy - ay) * ex) / den;
+    if (t < 0 || t > 1 || r < 0 || r > 1)
+        return 0;
+    *px = ax + t * ex;
+    *py = ay + t * ey;
+    return 1;
+}
+
+/* Junction of a hinged surface at fixed hinge node k with moved nodes on side d (= +1:
+ * k+1, k+2, ...; -1: k-1, ...). Decides which nodes to drop and what to insert:
+ * drop[] marks removed nodes; the inserted point goes before node *ins_before. */
+static void hinged_junction(const flap *f, const saw_airfoil *af, const double *qx,
+                            const double *qy, int k, int d, unsigned char *drop,
+                            double *ix, double *iy, int *ins_before)
+{
+    int m = af->n;
+    double hx, hy; /* rotated image of the hinge node itself */
+    {
+        double u = 0.0, v = af->y[k] - f->yh, c = cos(f->d), s = sin(f->d);
+        hx = f->xh + f->dir * (u * c + v * s);
+        hy = f->yh + (-u * s + v * c);
+    }
+    double reach = 2.0 * fabs(af->y[k] - f->yh) + 1e-12;
+    /* fixed chain: k, k-d, k-2d, ...; moved chain: H', q_{k+d}, q_{k+2d}, ... */
+    int nf = 0, nm = 0, fi[64], mi[64];
+    for (int j = k; j >= 0 && j < m && nf < 64; j -= d) {
+        fi[nf++] = j;
+        if (hypot(af->x[j] - f->xh, af->y[j] - f->yh) > reach && nf > 1)
+            break;
+    }
+    mi[nm++] = -1; /* H' */
+    for (int j = k + d; j >= 0 && j < m && nm < 64; j += d) {
+        mi[nm++] = j;
+        if (hypot(qx[j] - f->xh, qy[j] - f->yh) > reach && nm > 2)
+            break;
+    }
+    int best_a = -1, best_b = -1;
+    double bx = 0, by = 0;
+    for (int sum = 0; sum <= (nf - 2) + (nm - 2) && best_a < 0; sum++) {
+        for (int a = 0; a <= nf - 2 && best_a < 0; a++) {
+            int b = sum - a;
+            if (b < 0 || b > nm - 2)
+                continue;
+            double ax = af->x[fi[a]], ay = af->y[fi[a]];
+            double a2x = af->x[fi[a + 1]], a2y = af->y[fi[a + 1]];
+            double cx = mi[b] < 0 ? hx : qx[mi[b]], cy = mi[b] < 0 ? hy : qy[mi[b]];
+            double dx = qx[mi[b + 1]], dy = qy[mi[b + 1]];
+            if (seg_intersect(ax, ay, a2x, a2y, cx, cy, dx, dy, &bx, &by))
+                best_a = a, best_b = b;
+        }
+    }
+    if (best_a < 0) { /* the side that opens: bridge hinge node -> its image */
+        *ix = hx, *iy = hy;
+        *ins_before = d > 0 ? k + 1 : k;
+        return;
+    }
+    /* the side that closes: fixed nodes fi[0..a] and moved nodes mi[1..b] lie beyond the
+     * crossing; replace them by the crossing point */
+    int lo = m, hi = -1;
+    for (int a = 0; a <= best_a; a++) {
+        drop[fi[a]] = 1;
+        lo = fi[a] < lo ? fi[a] : lo;
+        hi = fi[a] > hi ? fi[a] : hi;
+    }
+    for (int b = 1; b <= best_b; b++) {
+        drop[mi[b]] = 1;
+        lo = mi[b] < lo ? mi[b] : lo;
+        hi = mi[b] > hi ? mi[b] : hi;
+    }
+    *ix = bx, *iy = by;
+    *ins_before = hi + 1;
+}
+
+/* Deflect the surfaces of af (already re-panelled with hinge nodes if hinged) into out. */
+static int deflect(const saw_airfoil *af, const flap *fl, int nfl, pts *out, saw_error *err)
+{
+    int m = af->n, rc = SAW_OK;
+    double *qx = malloc((size_t)m * sizeof *qx), *qy = malloc((size_t)m * sizeof *qy);
+    unsigned char *drop = calloc((size_t)m + 1, 1);
+    /* at most two insertions per surface */
+    int ins_at[8];
+    double ins_x[8], ins_y[8];
+    int nins = 0;
+    if (!qx || !qy || !drop) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
+        goto done;
+    }
+    for (int i = 0; i < m; i++) {
+        qx[i] = af->x[i], qy[i] = af->y[i];
+        for (int k = 0; k < nfl; k++)
+            if (flap_map(&fl[k], af->x[i], af->y[i], &qx[i], &qy[i]))
+                break;
+    }
+    for (int k = 0; k < nfl; k++) {
+        if (fl[k].shape != SAW_SECTION_HINGED)
+            continue;
+        /* junctions: a fixed node exactly at the hinge next to a moved node */
+        for (int i = 0; i < m; i++) {
+            if (af->x[i] != fl[k].xh)
+                continue;
+            for (int d = -1; d <= 1; d += 2) {
+                int j = i + d;
+                if (j < 0 || j >= m || !(fl[k].dir * (af->x[j] - fl[k].xh) > 0))
+                    continue;
+                if (nins == 8)
+                    continue;
+                hinged_junction(&fl[k], af, qx, qy, i, d, drop, &ins_x[nins], &ins_y[nins],
+                                &ins_at[nins]);
+                nins++;
+            }
+        }
+    }
+    for (int i = 0; i <= m && rc == SAW_OK; i++) {
+        for (int k = 0; k < nins; k++)
+            if (ins_at[k] == i && pts_push(out, ins_x[k], ins_y[k]))
+                rc = saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
+        if (i < m && !drop[i] && pts_push(out, qx[i], qy[i]))
+            rc = saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
+    }
+done:
+    free(qx);
+    free(qy);
+    free(drop);
+    return rc;
+}
+
+/* ---------------------------------------------------------------- panel method */
+
+/* Normal velocity at (px, py) along (nx, ny) induced by panel A B with linear vortex
+ * strength ga at A, gb at B (counter-clockwise positive): v.n = ca ga + cb gb.
+ * Local frame x along t = (B - A)/l, z along t rotated +90 deg; with
+ * Theta = atan2(z, x - l) - atan2(z, x), L = ln(r1/r2) (K&P eqs. 10.72-10.73 in closed form):
+ *   u_a = -[Theta - (x Theta - z L)/l] / 2pi,  u_b = -(x Theta - z L) / (2 pi l)
+ *   w_a =  [L - (x L - l + z Theta)/l] / 2pi,  w_b =  (x L - l + z Theta) / (2 pi l)
+ * self = 1: (px, py) is the panel's own mid-point (L = 0; Theta drops out of w). */
+static void panel_coef(double ax, double ay, double bx, double by, double px, double py,
+                       double nx, double ny, int self, double *ca, double *cb)
+{
+    double l = hypot(bx - ax, by - ay), tx = (bx - ax) / l, ty = (by - ay) / l;
+    double rx = px - ax, ry = py - ay;
+    double x = rx * tx + ry * ty, z = -rx * ty + ry * tx;
+    double L, Th;
+    if (self) {
+        x = 0.5 * l, z = 0.0, L = 0.0, Th = PI;
+    } else {
+        double r1 = hypot(rx, ry), r2 = hypot(px - bx, py - by);
+        L = log(r1 / r2);
+        Th = atan2(z, x - l) - atan2(z, x);
+    }
+    double inv = 1.0 / (2.0 * PI);
+    double ub = -(x * Th - z * L) / l * inv, ua = -Th * inv - ub;
+    double wb = (x * L - l + z * Th) / l * inv, wa = L * inv - wb;
+    /* global velocity = u t + w (-ty, tx) */
+    double tn = tx * nx + ty * ny, zn = -ty * nx + tx * ny;
+    *ca = ua * tn + wa * zn;
+    *cb = ub * tn + wb * zn;
+}
+
+/* Assemble the (n+1)^2 column-major system for nodes x, y (n panels). */
+static void assemble(int n, const double *x, const double *y, double *A)
+{
+    int N = n + 1;
+    memset(A, 0, (size_t)N * N * sizeof *A);
+    for (int i = 0; i < n; i++) {
+        double l = hypot(x[i + 1] - x[i], y[i + 1] - y[i]);
+        double nx = (y[i + 1] - y[i]) / l, ny = -(x[i + 1] - x[i]) / l; /* outward */
+        double px = 0.5 * (x[i] + x[i + 1]), py = 0.5 * (y[i] + y[i + 1]);
+        for (int j = 0; j < n; j++) {
+            double ca, cb;
+            panel_coef(x[j], y[j], x[j + 1], y[j + 1], px, py, nx, ny, i == j, &ca, &cb);
+            A[i + (size_t)j * N] += ca;
+            A[i + (size_t)(j + 1) * N] += cb;
+        }
+    }
+    A[n + 0 * (size_t)N] = 1.0; /* Kutta: g_0 + g_n = 0 */
+    A[n + (size_t)n * N] = 1.0;
+}
+
+/* Right-hand side -V.n_i for the freestream (vx, vy); 0 for the Kutta row. */
+static void rhs(int n, const double *x, const double *y, double vx, double vy, double *b)
+{
+    for (int i = 0; i < n; i++) {
+        double l = hypot(x[i + 1] - x[i], y[i + 1] - y[i]);
+        double nx = (y[i + 1] - y[i]) / l, ny = -(x[i + 1] - x[i]) / l;
+        b[i] = -(vx * nx + vy * ny);
+    }
+    b[n] = 0.0;
+}
+
+/* Kutta-Joukowski lift of nodal strengths g: Cl = -2 sum l_j (g_j + g_{j+1}) / 2. */
+static double lift(int n, const double *x, const double *y, const double *g)
+{
+    double circ = 0.0;
+    for (int j = 0; j < n; j++)
+        circ += 0.5 * (g[j] + g[j + 1]) * hypot(x[j + 1] - x[j], y[j + 1] - y[j]);
+    return -2.0 * circ;
+}
+
+/* Pressure integral of a nodal Cp field f (linear on each panel): normal force C_N (body
+ * +y) and Cm about the origin (+ nose up). dF = -Cp n ds; int r Cp ds exactly for linear
+ * r and Cp: l/6 [(2 r_a + r_b) f_a + (r_a + 2 r_b) f_b]; Cm = -(r x F)_z. */
+static void pressure(int n, const double *x, const double *y, const double *f, double *cn,
+                     double *cm)
+{
+    double sn = 0.0, sm = 0.0;
+    for (int j = 0; j < n; j++) {
+        double dx = x[j + 1] - x[j], dy = y[j + 1] - y[j];
+        /* outward normal times length: (dy, -dx) */
+        double Rx = ((2 * x[j] + x[j + 1]) * f[j] + (x[j] + 2 * x[j + 1]) * f[j + 1]) / 6.0;
+        double Ry = ((2 * y[j] + y[j + 1]) * f[j] + (y[j] + 2 * y[j + 1]) * f[j + 1]) / 6.0;
+        sn += 0.5 * (f[j] + f[j + 1]) * dx; /* F_y = -favg * (-dx) */
+        sm += Rx * (-dx) - Ry * dy;          /* -(Rx F_y - Ry F_x) with F = -(dy, -dx) R */
+    }
+    *cn = sn;
+    *cm = sm;
+}
+
+/* Factor A (overwritten by its LU) and solve for nrhs right-hand sides in b (N x nrhs). */
+static int solve(int N, double *A, double *b, int nrhs, saw_error *err)
+{
+    lapack_int *ipiv = malloc((size_t)N * sizeof *ipiv);
+    if (!ipiv)
+        return saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
+    lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, N, N, A, N, ipiv);
+    if (info == 0)
+        info = LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', N, nrhs, A, N, ipiv, b, N);
+    free(ipiv);
+    if (info != 0)
+        return saw_error_set(err, SAW_E_SINGULAR,
+                             "section: panel system singular (dgetrf info %d): degenerate geometry",
+                             (int)info);
+    return SAW_OK;
+}
+
+static int check_options(const saw_section_options *o, saw_error *err)
+{
+    if (!(isfinite(o->tef_deg) && fabs(o->tef_deg) <= SECTION_MAX_DEFLECTION_DEG))
+        return saw_error_set(err, SAW_E_INVAL, "tef_deg: must be within +-%g, got %g",
+                             SECTION_MAX_DEFLECTION_DEG, o->tef_deg);
+    if (!(isfinite(o->lef_deg) && fabs(o->lef_deg) <= SECTION_MAX_DEFLECTION_DEG))
+        return saw_error_set(err, SAW_E_INVAL, "lef_deg: must be within +-%g, got %g",
+                             SECTION_MAX_DEFLECTION_DEG, o->lef_deg);
+    if (!(o->te_hinge_xc > 0.0 && o->te_hinge_xc < 1.0))
+        return saw_error_set(err, SAW_E_INVAL, "te_hinge_xc: must be in (0, 1), got %g",
+                             o->te_hinge_xc);
+    if (!(o->le_hinge_xc > 0.0 && o->le_hinge_xc < o->te_hinge_xc))
+        return saw_error_set(err, SAW_E_INVAL,
+                             "le_hinge_xc: must be in (0, te_hinge_xc = %g), got %g",
+                             o->te_hinge_xc, o->le_hinge_xc);
+    if (o->te_shape != SAW_SECTION_SMOOTH && o->te_shape != SAW_SECTION_HINGED)
+        return saw_error_set(err, SAW_E_INVAL, "te_shape: must be smooth (0) or hinged (1), got %d",
+                             o->te_shape);
+    if (o->le_shape != SAW_SECTION_SMOOTH && o->le_shape != SAW_SECTION_HINGED)
+        return saw_error_set(err, SAW_E_INVAL, "le_shape: must be smooth (0) or hinged (1), got %d",
+                             o->le_shape);
+    if (o->panels != 0 && (o->panels < 16 || o->panels > 20000))
+        return saw_error_set(err, SAW_E_INVAL, "panels: must be 0 (keep points) or 16..20000, got %d",
+                             o->panels);
+    return SAW_OK;
+}
+
+/* Build the deflected node list (geometry only). */
+static int build_geometry(const saw_airfoil *base, const saw_section_options *o, pts *out,
+                          saw_error *err)
+{
+    double xfix[2];
+    int nfix = 0;
+    int te_on = o->tef_deg != 0.0, le_on = o->lef_deg != 0.0;
+    if (te_on && o->te_shape == SAW_SECTION_HINGED)
+        xfix[nfix++] = o->te_hinge_xc;
+    if (le_on && o->le_shape == SAW_SECTION_HINGED)
+        xfix[nfix++] = o->le_hinge_xc;
+    saw_airfoil af;
+    int rc = saw_airfoil_repanel_fixed(base, o->panels, xfix, nfix, &af, err);
+    if (rc)
+        return rc;
+    /* make the hinge nodes sit exactly on x_h (the spline root is good to round-off) */
+    for (int k = 0; k < nfix; k++)
+        for (int i = 0; i < af.n; i++)
+            if (fabs(af.x[i] - xfix[k]) < 1e-9)
+                af.x[i] = xfix[k];
+    flap fl[2];
+    int nfl = 0;
+    if (te_on) {
+        double xh = o->te_hinge_xc;
+        fl[nfl++] = (flap){xh, 0.5 * (polygon_y(&af, xh, 1) + polygon_y(&af, xh, 0)), 1.0 - xh,
+                           +1, o->tef_deg * DEG, o->te_shape};
+    }
+    if (le_on) {
+        double xh = o->le_hinge_xc;
+        fl[nfl++] = (flap){xh, 0.5 * (polygon_y(&af, xh, 1) + polygon_y(&af, xh, 0)), xh, -1,
+                           o->lef_deg * DEG, o->le_shape};
+    }
+    rc = deflect(&af, fl, nfl, out, err);
+    saw_airfoil_free(&af);
+    if (rc)
+        return rc;
+    char what[200];
+    snprintf(what, sizeof what, "section %s: deflected (tef %g deg, lef %g deg) contour", base->name,
+             o->tef_deg, o->lef_deg);
+    if (saw_airfoil_check_crossing(out->n, out->x, out->y, what, err)) {
+        if (err)
+            err->code = SAW_E_DOMAIN;
+        return SAW_E_DOMAIN;
+    }
+    return SAW_OK;
+}
+
+int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_section_options *o,
+                       saw_error *err)
+{
+    *out = NULL;
+    if (!base || base->n < SAW_AIRFOIL_MIN_POINTS || !base->x || !base->y)
+        return saw_error_set(err, SAW_E_INVAL, "section: base airfoil has %d nodes, need >= %d",
+                             base ? base->n : 0, SAW_AIRFOIL_MIN_POINTS);
+    int rc = check_options(o, err);
+    if (rc)
+        return rc;
+    pts p = {0};
+    rc = build_geometry(base, o, &p, err);
+    if (rc) {
+        pts_free(&p);
+        return rc;
+    }
+    int n = p.n - 1, N = n + 1;
+    saw_section *s = calloc(1, sizeof *s);
+    double *A = malloc((size_t)N * N * sizeof *A), *b = malloc((size_t)3 * N * sizeof *b);
+    if (s)
+        s->x = malloc((size_t)4 * N * sizeof *s->x);
+    if (!s || !A || !b || !s->x) {
+        free(A), free(b), pts_free(&p), saw_section_free(s);
+        return saw_error_set(err, SAW_E_NOMEM, "section: out of memory for %d panels", n);
+    }
+    s->n = n;
+    s->y = s->x + N;
+    s->g0 = s->x + 2 * N;
+    s->g90 = s->x + 3 * N;
+    memcpy(s->x, p.x, (size_t)N * sizeof *s->x);
+    memcpy(s->y, p.y, (size_t)N * sizeof *s->y);
+    pts_free(&p);
+    assemble(n, s->x, s->y, A);
+    rhs(n, s->x, s->y, 1.0, 0.0, b);
+    rhs(n, s->x, s->y, 0.0, 1.0, b + N);
+    rc = solve(N, A, b, 2, err);
+    if (rc) {
+        free(A), free(b), saw_section_free(s);
+        return rc;
+    }
+    memcpy(s->g0, b, (size_t)N * sizeof *b);
+    memcpy(s->g90, b + N, (size_t)N * sizeof *b);
+    s->cl0 = lift(n, s->x, s->y, s->g0);
+    s->cl90 = lift(n, s->x, s->y, s->g90);
+    /* Cp = 1 - (c g0 + s g90)^2 = c^2 (1 - g0^2) - 2cs g0 g90 + s^2 (1 - g90^2) */
+    double *f = b; /* reuse as scratch, N entries */
+    for (int k = 0; k < 3; k++) {
+        for (int i = 0; i < N; i++)
+            f[i] = k == 0 ? 1.0 - s->g0[i] * s->g0[i]
+                 : k == 1 ? -s->g0[i] * s->g90[i] : 1.0 - s->g90[i] * s->g90[i];
+        pressure(n, s->x, s->y, f, &s->cn[k], &s->cm[k]);
+    }
+    free(A);
+    free(b);
+    *out = s;
+    return SAW_OK;
+}
+
+void saw_section_eval(const saw_section *s, double alpha_rad, double xref_c, saw_section_coef *out)
+{
+    double c = cos(alpha_rad), sn = sin(alpha_rad);
+    double cc = c * c, cs2 = 2.0 * c * sn, ss = sn * sn, d2 = cc - ss;
+    double cm_le = cc * s->cm[0] + cs2 * s->cm[1] + ss * s->cm[2];
+    double cn = cc * s->cn[0] + cs2 * s->cn[1] + ss * s->cn[2];
+    /* d/da: c^2 -> -2cs, 2cs -> 2(c^2 - s^2), s^2 -> 2cs */
+    double cm_le_a = cs2 * (s->cm[2] - s->cm[0]) + 2.0 * d2 * s->cm[1];
+    double cn_a = cs2 * (s->cn[2] - s->cn[0]) + 2.0 * d2 * s->cn[1];
+    out->cl = c * s->cl0 + sn * s->cl90;
+    out->cl_a = -sn * s->cl0 + c * s->cl90;
+    out->cm_c4 = cm_le + 0.25 * cn;
+    out->cm_ref = cm_le + xref_c * cn;
+    out->cm_ref_a = cm_le_a + xref_c * cn_a;
+}
+
+double saw_section_ac(const saw_section *s)
+{
+    /* d Cm_ref / da at a = 0 is 2 (cm1 + x cn1): zero at x = -cm1 / cn1 */
+    return -s->cm[1] / s->cn[1];
+}
+
+int saw_section_npanels(const saw_section *s)
+{
+    return s->n;
+}
+
+const double *saw_section_x(const saw_section *s)
+{
+    return s->x;
+}
+
+const double *saw_section_y(const saw_section *s)
+{
+    return s->y;
+}
+
+void saw_section_cp(const saw_section *s, double alpha_rad, double *xm, double *ym, double *cp)
+{
+    double c = cos(alpha_rad), sn = sin(alpha_rad);
+    for (int j = 0; j < s->n; j++) {
+        if (xm)
+            xm[j] = 0.5 * (s->x[j] + s->x[j + 1]);
+        if (ym)
+            ym[j] = 0.5 * (s->y[j] + s->y[j + 1]);
+        if (cp) {
+            double g = 0.5 * (c * (s->g0[j] + s->g0[j + 1]) + sn * (s->g90[j] + s->g90[j + 1]));
+            cp[j] = 1.0 - g * g;
+        }
+    }
+}
+
+void saw_section_cp_nodes(const saw_section *s, double alpha_rad, double *cp)
+{
+    double c = cos(alpha_rad), sn = sin(alpha_rad);
+    for (int j = 0; j <= s->n; j++) {
+        double g = c * s->g0[j] + sn * s->g90[j];
+        cp[j] = 1.0 - g * g;
+    }
+}
+
+int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_c,
+                            saw_section_coef *out, saw_error *err)
+{
+    int n = s->n, N = n + 1;
+    double *A = malloc((size_t)N * N * sizeof *A), *b = malloc((size_t)4 * N * sizeof *b);
+    if (!A || !b) {
+        free(A), free(b);
+        return saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
+    }
+    double c = cos(alpha_rad), sn = sin(alpha_rad);
+    assemble(n, s->x, s->y, A);
+    rhs(n, s->x, s->y, c, sn, b);       /* freestream at alpha */
+    rhs(n, s->x, s->y, -sn, c, b + N);  /* its alpha-derivative */
+    int rc = solve(N, A, b, 2, err);
+    if (rc == SAW_OK) {
+        const double *g = b, *g_a = b + N;
+        double *f = b + 2 * N, *f_a = b + 3 * N, cn, cm, cn_a, cm_a;
+        for (int i = 0; i < N; i++) {
+            f[i] = 1.0 - g[i] * g[i];
+            f_a[i] = -2.0 * g[i] * g_a[i];
+        }
+        pressure(n, s->x, s->y, f, &cn, &cm);
+        pressure(n, s->x, s->y, f_a, &cn_a, &cm_a);
+        out->cl = lift(n, s->x, s->y, g);
+        out->cl_a = lift(n, s->x, s->y, g_a);
+        out->cm_c4 = cm + 0.25 * cn;
+        out->cm_ref = cm + xref_c * cn;
+        out->cm_ref_a = cm_a + xref_c * cn_a;
+    }
+    free(A);
+    free(b);
+    return rc;
+}
