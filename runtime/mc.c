@@ -1,0 +1,592 @@
+/*
+ * mc.c -- Monte Carlo gust runs (see saw/mc.h): OpenMP over runs with one saw_sim and one
+ * trace buffer per thread made before the parallel region, per-run results in disjoint
+ * slots, statistics and the p(t) envelope computed after the loop in a fixed order, and an
+ * HDF5 writer whose output bytes depend only on the results (object time stamps off, no
+ * wall time or thread count in the file).
+ */
+#include "saw/mc.h"
+
+#include <Random123/philox.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "saw/cli.h"
+
+static const saw_mc_info metric_info[SAW_MC_NMETRIC] = {
+    {"rms_err_deg_s", "deg/s", "RMS of the roll-rate tracking error p - p_ref over the run"},
+    {"max_err_deg_s", "deg/s", "max |p - p_ref| over the run"},
+    {"max_err_settled_deg_s", "deg/s", "max |p - p_ref| after each reference step settled"},
+    {"settle_worst_s", "s", "worst settling time of the reference steps (inf: never settled)"},
+    {"untracked_windows", "1", "reference steps not settled within the required time"},
+    {"saturated_s", "s", "time any surface command was at a position limit"},
+    {"max_tef_deg", "deg", "max |TE deflection| of both wings"},
+    {"max_lef_deg", "deg", "max |LE deflection| of both wings"},
+    {"max_p_deg_s", "deg/s", "max |p|"},
+    {"clamped_lookups", "1", "aerodynamic lookups clamped to the table (all axes)"},
+    {"bad_cell_lookups", "1", "lookups touching a non-converged table node"},
+    {"diverged", "1", "1 if |p| exceeded the divergence limit and the run stopped"},
+};
+
+const char *const saw_mc_stat_names[SAW_MC_NSTAT] = {"mean", "std", "p50", "p90", "p99"};
+const char *const saw_mc_env_names[SAW_MC_NENV] = {"p_min_deg_s", "p_p05_deg_s", "p_p50_deg_s",
+                                                   "p_p95_deg_s", "p_max_deg_s", "p_mean_deg_s"};
+const char *const saw_mc_disp_names[SAW_MC_NDISP] = {"act_tau_scale", "ixx_scale", "ctrl_scale",
+                                                     "damp_scale"};
+
+const saw_mc_info *saw_mc_metric_info(void)
+{
+    return metric_info;
+}
+
+void saw_mc_options_default(saw_mc_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->runs = 100;
+    o->seed = 1;
+    o->threads = 0;
+    o->envelope_max = 500;
+}
+
+/* ------------------------------------------------------------------ dispersions */
+
+void saw_mc_dispersion_draw(const double cv[SAW_MC_NDISP], uint64_t seed, uint64_t run,
+                            saw_sim_dispersion *d)
+{
+    /* Counter word 3 = 1: the turbulence (turb.c) only uses counters with words 2, 3 = 0,
+     * so the two streams of a run never overlap. */
+    philox4x64_ctr_t ctr = {{0, 0, 0, 1}};
+    philox4x64_key_t key = {{seed, run}};
+    philox4x64_ctr_t r = philox4x64(ctr, key);
+    double eta[4];
+    for (int i = 0; i < 4; i += 2) { /* Box-Muller on 53-bit uniforms in (0, 1) */
+        double u1 = ((double)(r.v[i] >> 11) + 0.5) * 0x1p-53;
+        double u2 = ((double)(r.v[i + 1] >> 11) + 0.5) * 0x1p-53;
+        double rad = sqrt(-2.0 * log(u1)), th = 2.0 * M_PI * u2;
+        eta[i] = rad * cos(th);
+        eta[i + 1] = rad * sin(th);
+    }
+    double f[SAW_MC_NDISP];
+    for (int k = 0; k < SAW_MC_NDISP; k++) {
+        if (cv[k] > 0.0) {
+            double s2 = log1p(cv[k] * cv[k]); /* log-normal with mean 1, sd cv */
+            f[k] = exp(-0.5 * s2 + sqrt(s2) * eta[k]);
+        } else {
+            f[k] = 1.0;
+        }
+    }
+    d->act_tau_scale = f[SAW_MC_D_ACT_TAU];
+    d->ixx_scale = f[SAW_MC_D_IXX];
+    d->ctrl_scale = f[SAW_MC_D_CTRL];
+    d->damp_scale = f[SAW_MC_D_DAMP];
+}
+
+/* ------------------------------------------------------------------- statistics */
+
+/* NaN sorts after +inf (a NaN metric is treated as the worst). */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    if (isnan(x) || isnan(y))
+        return isnan(x) - isnan(y);
+    return (x > y) - (x < y);
+}
+
+double saw_mc_percentile(const double *sorted, long n, double q)
+{
+    if (n <= 0)
+        return NAN;
+    double h = q * (double)(n - 1); /* Hyndman & Fan (1996) type 7 */
+    long lo = (long)floor(h);
+    if (lo >= n - 1)
+        return sorted[n - 1];
+    double frac = h - (double)lo, a = sorted[lo], b = sorted[lo + 1];
+    if (frac == 0.0 || a == b)
+        return a; /* also keeps inf out of inf - inf */
+    if (isinf(b))
+        return b;
+    return a + frac * (b - a);
+}
+
+void saw_mc_stats(const double *x, long n, double *tmp, double stat[SAW_MC_NSTAT], long *worst)
+{
+    if (n <= 0) {
+        for (int k = 0; k < SAW_MC_NSTAT; k++)
+            stat[k] = NAN;
+        *worst = -1;
+        return;
+    }
+    double sum = 0.0;
+    long w = 0;
+    for (long i = 0; i < n; i++) {
+        sum += x[i];
+        if (cmp_double(&x[i], &x[w]) > 0)
+            w = i;
+    }
+    double mean = sum / (double)n, ss = 0.0;
+    for (long i = 0; i < n; i++)
+        ss += (x[i] - mean) * (x[i] - mean);
+    stat[SAW_MC_MEAN] = mean;
+    stat[SAW_MC_STD] = n > 1 ? sqrt(ss / (double)(n - 1)) : 0.0;
+    memcpy(tmp, x, (size_t)n * sizeof *tmp);
+    qsort(tmp, (size_t)n, sizeof *tmp, cmp_double);
+    stat[SAW_MC_P50] = saw_mc_percentile(tmp, n, 0.50);
+    stat[SAW_MC_P90] = saw_mc_percentile(tmp, n, 0.90);
+    stat[SAW_MC_P99] = saw_mc_percentile(tmp, n, 0.99);
+    *worst = w;
+}
+
+/* ------------------------------------------------------------------------ runs */
+
+void saw_mc_result_free(saw_mc_result *r)
+{
+    if (!r)
+        return;
+    free(r->metric);
+    free(r->disp);
+    free(r->status);
+    free(r->env_t);
+    free(r->env_ref);
+    for (int k = 0; k < SAW_MC_NENV; k++)
+        free(r->env[k]);
+    free(r);
+}
+
+static void metrics_row(const saw_sim_metrics *m, double *row)
+{
+    row[SAW_MC_RMS_ERR] = m->rms_err_deg_s;
+    row[SAW_MC_MAX_ERR] = m->max_err_deg_s;
+    row[SAW_MC_MAX_ERR_SETTLED] = m->max_err_settled_deg_s;
+    row[SAW_MC_SETTLE_WORST] = m->settle_worst_s;
+    row[SAW_MC_UNTRACKED] = (double)(m->n_windows - m->n_tracked);
+    row[SAW_MC_SATURATED] = m->saturated_s;
+    row[SAW_MC_MAX_TEF] = m->max_tef_deg;
+    row[SAW_MC_MAX_LEF] = m->max_lef_deg;
+    row[SAW_MC_MAX_P] = m->max_p_deg_s;
+    row[SAW_MC_CLAMPED] =
+        (double)(m->clamped[0] + m->clamped[1] + m->clamped[2] + m->clamped[3]);
+    row[SAW_MC_BAD_CELLS] = (double)m->bad_cells;
+    row[SAW_MC_DIVERGED] = (double)m->diverged;
+}
+
+int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_options *o,
+               saw_mc_result **out, saw_error *err)
+{
+    *out = NULL;
+    if (o->runs < 1)
+        return saw_error_set(err, SAW_E_INVAL, "runs: must be >= 1, got %ld", o->runs);
+    if (o->threads < 0)
+        return saw_error_set(err, SAW_E_INVAL, "threads: must be >= 0, got %d", o->threads);
+    if (o->envelope_max < 0)
+        return saw_error_set(err, SAW_E_INVAL, "envelope: must be >= 0, got %d", o->envelope_max);
+    for (int k = 0; k < SAW_MC_NDISP; k++)
+        if (!(isfinite(o->cv[k]) && o->cv[k] >= 0.0 && o->cv[k] <= 1.0))
+            return saw_error_set(err, SAW_E_INVAL, "%s: coefficient of variation must be in "
+                                 "[0, 1], got %g", saw_mc_disp_names[k], o->cv[k]);
+
+    const long runs = o->runs;
+    int nt = o->threads > 0 ? o->threads : omp_get_max_threads();
+    if (nt > runs)
+        nt = (int)runs;
+
+    saw_mc_result *r = calloc(1, sizeof *r);
+    saw_sim **sims = calloc((size_t)nt, sizeof *sims);
+    saw_sim_trace *tr = calloc((size_t)nt, sizeof *tr);
+    saw_sim_metrics *mt = calloc((size_t)nt, sizeof *mt);
+    saw_error *terr = calloc((size_t)nt, sizeof *terr); /* per thread: its first failure */
+    long *terr_run = calloc((size_t)nt, sizeof *terr_run);
+    double *envbuf = NULL, *tmp = NULL;
+    int rc = SAW_OK;
+    if (!r || !sims || !tr || !mt || !terr || !terr_run) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "Monte Carlo: out of memory");
+        goto fail;
+    }
+    r->runs = runs;
+    r->threads = nt;
+    r->metric = malloc((size_t)runs * SAW_MC_NMETRIC * sizeof(double));
+    r->disp = malloc((size_t)runs * SAW_MC_NDISP * sizeof(double));
+    r->status = calloc((size_t)runs, sizeof(int32_t));
+    tmp = malloc((size_t)runs * sizeof(double));
+    if (!r->metric || !r->disp || !r->status || !tmp) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "Monte Carlo: out of memory for %ld runs", runs);
+        goto fail;
+    }
+
+    /* Envelope: every stride-th trace row, at most envelope_max of them. */
+    const size_t rows = saw_sim_trace_rows(sc);
+    size_t stride = 1;
+    int n_env = 0;
+    if (o->envelope_max > 0 && rows > 0) {
+        stride = (rows + (size_t)o->envelope_max - 1) / (size_t)o->envelope_max;
+        n_env = (int)((rows + stride - 1) / stride);
+    }
+    r->n_env = n_env;
+    if (n_env > 0) {
+        envbuf = malloc((size_t)runs * (size_t)n_env * sizeof(double)); /* [r * n_env + j] */
+        r->env_t = calloc((size_t)n_env, sizeof(double));
+        r->env_ref = calloc((size_t)n_env, sizeof(double));
+        for (int k = 0; k < SAW_MC_NENV; k++)
+            r->env[k] = calloc((size_t)n_env, sizeof(double));
+        int ok = envbuf && r->env_t && r->env_ref;
+        for (int k = 0; k < SAW_MC_NENV; k++)
+            ok = ok && r->env[k];
+        if (!ok) {
+            rc = saw_error_set(err, SAW_E_NOMEM, "Monte Carlo: out of memory for the envelope "
+                               "(%ld runs x %d samples)", runs, n_env);
+            goto fail;
+        }
+    }
+
+    /* Per-thread sims and trace buffers, before the parallel region. */
+    for (int i = 0; i < nt; i++) {
+        if ((rc = saw_sim_create(&sims[i], sc, so, err)) != SAW_OK)
+            goto fail;
+        if (n_env > 0) {
+            tr[i].max_rows = rows;
+            tr[i].rows = malloc(rows * SAW_SIM_NCOL * sizeof(double));
+            if (!tr[i].rows) {
+                rc = saw_error_set(err, SAW_E_NOMEM, "Monte Carlo: out of memory for traces");
+                goto fail;
+            }
+        }
+    }
+    r->v_rev_m_s = saw_sim_te_reversal_speed(sims[0]);
+
+    long done = 0;
+    const double t0 = saw_cli_now();
+#pragma omp parallel num_threads(nt)
+    {
+        const int me = omp_get_thread_num();
+        saw_sim *sim = sims[me];
+        saw_sim_trace *trace = n_env > 0 ? &tr[me] : NULL;
+        saw_sim_metrics *m = &mt[me];
+        double row[SAW_MC_NMETRIC];
+#pragma omp for schedule(dynamic, 1)
+        for (long run = 0; run < runs; run++) {
+            saw_sim_dispersion d;
+            saw_mc_dispersion_draw(o->cv, o->seed, (uint64_t)run, &d);
+            r->disp[SAW_MC_D_ACT_TAU * runs + run] = d.act_tau_scale;
+            r->disp[SAW_MC_D_IXX * runs + run] = d.ixx_scale;
+            r->disp[SAW_MC_D_CTRL * runs + run] = d.ctrl_scale;
+            r->disp[SAW_MC_D_DAMP * runs + run] = d.damp_scale;
+            saw_error e;
+            saw_error_clear(&e);
+            if (trace) {
+                trace->n_rows = 0;
+                trace->dropped = 0;
+            }
+            int st = saw_sim_run(sim, o->seed, (uint64_t)run, &d, trace, m, &e);
+            r->status[run] = st;
+            /* A thread gets increasing run indices, so its first failure is its lowest. */
+            if (st != SAW_OK && terr[me].code == SAW_OK) {
+                terr[me] = e;
+                terr_run[me] = run;
+            }
+            metrics_row(m, row);
+            for (int k = 0; k < SAW_MC_NMETRIC; k++)
+                r->metric[k * runs + run] = row[k];
+            if (trace) {
+                double *dst = envbuf + (size_t)run * (size_t)n_env;
+                for (int j = 0; j < n_env; j++) {
+                    size_t i = (size_t)j * stride;
+                    dst[j] = i < trace->n_rows ? trace->rows[i * SAW_SIM_NCOL + SAW_SIM_C_P] : NAN;
+                }
+                if (run == 0)
+                    for (int j = 0; j < n_env; j++) {
+                        size_t i = (size_t)j * stride;
+                        r->env_t[j] = i < trace->n_rows ? trace->rows[i * SAW_SIM_NCOL + SAW_SIM_C_T]
+                                                        : (double)i * sc->dt_s * sc->record_every;
+                        r->env_ref[j] = 180.0 / M_PI * saw_scenario_ref(sc, r->env_t[j]);
+                    }
+            }
+            long now;
+#pragma omp atomic capture
+            now = ++done;
+            if (me == 0 && o->progress)
+                o->progress(now, runs, o->progress_ctx);
+        }
+    }
+    r->wall_s = saw_cli_now() - t0;
+    if (o->progress)
+        o->progress(runs, runs, o->progress_ctx);
+
+    /* Fixed-order post-processing: statistics over the ok runs. */
+    long n_ok = 0;
+    for (long run = 0; run < runs; run++)
+        n_ok += r->status[run] == SAW_OK;
+    r->n_ok = n_ok;
+    int first = -1; /* the thread holding the lowest failed run */
+    for (int i = 0; i < nt; i++)
+        if (terr[i].code != SAW_OK && (first < 0 || terr_run[i] < terr_run[first]))
+            first = i;
+    if (first >= 0)
+        snprintf(r->first_error, sizeof r->first_error, "run %ld: %.480s", terr_run[first],
+                 terr[first].msg);
+    long *okidx = malloc((size_t)(n_ok > 0 ? n_ok : 1) * sizeof *okidx);
+    double *col = malloc((size_t)(n_ok > 0 ? n_ok : 1) * sizeof *col);
+    if (!okidx || !col) {
+        free(okidx);
+        free(col);
+        rc = saw_error_set(err, SAW_E_NOMEM, "Monte Carlo: out of memory");
+        goto fail;
+    }
+    for (long run = 0, j = 0; run < runs; run++)
+        if (r->status[run] == SAW_OK)
+            okidx[j++] = run;
+    for (int k = 0; k < SAW_MC_NMETRIC; k++) {
+        for (long j = 0; j < n_ok; j++)
+            col[j] = r->metric[k * runs + okidx[j]];
+        long w;
+        saw_mc_stats(col, n_ok, tmp, r->stat[k], &w);
+        r->worst[k] = w >= 0 ? okidx[w] : -1;
+    }
+    for (int j = 0; j < n_env; j++) {
+        double sum = 0.0;
+        for (long i = 0; i < n_ok; i++)
+            sum += col[i] = envbuf[(size_t)okidx[i] * (size_t)n_env + (size_t)j];
+        qsort(col, (size_t)n_ok, sizeof *col, cmp_double);
+        r->env[SAW_MC_ENV_MIN][j] = n_ok ? col[0] : NAN;
+        r->env[SAW_MC_ENV_P05][j] = saw_mc_percentile(col, n_ok, 0.05);
+        r->env[SAW_MC_ENV_P50][j] = saw_mc_percentile(col, n_ok, 0.50);
+        r->env[SAW_MC_ENV_P95][j] = saw_mc_percentile(col, n_ok, 0.95);
+        r->env[SAW_MC_ENV_MAX][j] = n_ok ? col[n_ok - 1] : NAN;
+        r->env[SAW_MC_ENV_MEAN][j] = n_ok ? sum / (double)n_ok : NAN;
+    }
+    free(okidx);
+    free(col);
+
+    for (int i = 0; i < nt; i++) {
+        saw_sim_free(sims[i]);
+        free(tr[i].rows);
+    }
+    free(sims);
+    free(tr);
+    free(mt);
+    free(terr);
+    free(terr_run);
+    free(envbuf);
+    free(tmp);
+    *out = r;
+    return SAW_OK;
+
+fail:
+    if (sims)
+        for (int i = 0; i < nt; i++)
+            saw_sim_free(sims[i]);
+    if (tr)
+        for (int i = 0; i < nt; i++)
+            free(tr[i].rows);
+    free(sims);
+    free(tr);
+    free(mt);
+    free(terr);
+    free(terr_run);
+    free(envbuf);
+    free(tmp);
+    saw_mc_result_free(r);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ HDF5 */
+
+/* Object creation property lists with time stamps off: the file's bytes then depend only
+ * on its content (same content, same bytes, whatever the thread count or the date). */
+typedef struct h5w {
+    hid_t file, ocpl_d, ocpl_g;
+    int bad;
+} h5w;
+
+static void attr_str(h5w *w, hid_t obj, const char *name, const char *v)
+{
+    if (w->bad)
+        return;
+    if (H5LTset_attribute_string(obj, ".", name, v ? v : "") < 0)
+        w->bad = 1;
+}
+
+static void attr_num(h5w *w, hid_t obj, const char *name, double v)
+{
+    if (!w->bad && H5LTset_attribute_double(obj, ".", name, &v, 1) < 0)
+        w->bad = 1;
+}
+
+static void attr_i64(h5w *w, hid_t obj, const char *name, int64_t v)
+{
+    if (w->bad)
+        return;
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, H5T_STD_I64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    if (sp < 0 || a < 0 || H5Awrite(a, H5T_NATIVE_INT64, &v) < 0)
+        w->bad = 1;
+    if (a >= 0)
+        H5Aclose(a);
+    if (sp >= 0)
+        H5Sclose(sp);
+}
+
+static void attr_u64(h5w *w, hid_t obj, const char *name, uint64_t v)
+{
+    if (w->bad)
+        return;
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, H5T_STD_U64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    if (sp < 0 || a < 0 || H5Awrite(a, H5T_NATIVE_UINT64, &v) < 0)
+        w->bad = 1;
+    if (a >= 0)
+        H5Aclose(a);
+    if (sp >= 0)
+        H5Sclose(sp);
+}
+
+static hid_t group(h5w *w, const char *name)
+{
+    if (w->bad)
+        return -1;
+    hid_t g = H5Gcreate2(w->file, name, H5P_DEFAULT, w->ocpl_g, H5P_DEFAULT);
+    if (g < 0)
+        w->bad = 1;
+    return g;
+}
+
+/* 1-D dataset of n values of file type ftype from memory type mtype; returns it open (or
+ * -1) so that attributes can be added; the caller closes it. */
+static hid_t dset(h5w *w, hid_t loc, const char *name, hid_t ftype, hid_t mtype, hsize_t n,
+                  const void *data)
+{
+    if (w->bad)
+        return -1;
+    hsize_t dims[1] = {n};
+    hid_t sp = H5Screate_simple(1, dims, NULL);
+    hid_t d = sp < 0 ? -1 : H5Dcreate2(loc, name, ftype, sp, H5P_DEFAULT, w->ocpl_d, H5P_DEFAULT);
+    if (d < 0 || (n > 0 && H5Dwrite(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0))
+        w->bad = 1;
+    if (sp >= 0)
+        H5Sclose(sp);
+    return d;
+}
+
+static void dset_close(hid_t d)
+{
+    if (d >= 0)
+        H5Dclose(d);
+}
+
+int saw_mc_write_h5(const saw_mc_result *r, const saw_mc_meta *meta, const char *path,
+                    saw_error *err)
+{
+    char tmp[1100];
+    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
+        return saw_error_set(err, SAW_E_INVAL, "%s: path too long", path);
+    h5w w = {.file = -1, .ocpl_d = -1, .ocpl_g = -1, .bad = 0};
+    H5E_auto2_t fn;
+    void *fn_data;
+    H5Eget_auto2(H5E_DEFAULT, &fn, &fn_data);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* library code never prints */
+    w.file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (w.file < 0) {
+        H5Eset_auto2(H5E_DEFAULT, fn, fn_data);
+        return saw_error_set(err, SAW_E_IO, "%s: cannot create the HDF5 file", tmp);
+    }
+    w.ocpl_d = H5Pcreate(H5P_DATASET_CREATE);
+    w.ocpl_g = H5Pcreate(H5P_GROUP_CREATE);
+    if (w.ocpl_d < 0 || w.ocpl_g < 0 || H5Pset_obj_track_times(w.ocpl_d, 0) < 0 ||
+        H5Pset_obj_track_times(w.ocpl_g, 0) < 0)
+        w.bad = 1;
+
+    const hsize_t runs = (hsize_t)r->runs;
+    attr_str(&w, w.file, "schema", "saw-mc 1");
+    attr_str(&w, w.file, "saw_version", SAW_VERSION);
+    attr_str(&w, w.file, "scenario_path", meta->scenario_path);
+    attr_str(&w, w.file, "scenario_text", meta->scenario_text);
+    attr_str(&w, w.file, "table_path", meta->table_path);
+    attr_str(&w, w.file, "table_config_sha256", meta->table_sha256);
+    attr_str(&w, w.file, "table_generator_version", meta->table_generator_version);
+    attr_str(&w, w.file, "strategy", meta->strategy);
+    attr_str(&w, w.file, "aero", meta->aero);
+    attr_u64(&w, w.file, "seed", meta->seed);
+    attr_i64(&w, w.file, "runs", r->runs);
+    attr_i64(&w, w.file, "n_ok", r->n_ok);
+    attr_num(&w, w.file, "cv_act_tau", meta->cv[SAW_MC_D_ACT_TAU]);
+    attr_num(&w, w.file, "cv_ixx", meta->cv[SAW_MC_D_IXX]);
+    attr_num(&w, w.file, "cv_ctrl", meta->cv[SAW_MC_D_CTRL]);
+    attr_num(&w, w.file, "cv_damp", meta->cv[SAW_MC_D_DAMP]);
+    attr_num(&w, w.file, "w20_m_s", meta->w20_m_s);
+    attr_num(&w, w.file, "turb_height_m", meta->turb_height_m);
+    attr_num(&w, w.file, "dt_s", meta->dt_s);
+    attr_num(&w, w.file, "v_rev_m_s", r->v_rev_m_s);
+
+    hid_t gm = group(&w, "metrics"), gs = group(&w, "stats");
+    for (int k = 0; k < SAW_MC_NMETRIC; k++) {
+        const saw_mc_info *mi = &metric_info[k];
+        hid_t d = dset(&w, gm, mi->name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, runs,
+                       r->metric + (size_t)k * runs);
+        attr_str(&w, d, "units", mi->units);
+        attr_str(&w, d, "description", mi->description);
+        dset_close(d);
+        double row[SAW_MC_NSTAT + 1];
+        memcpy(row, r->stat[k], sizeof r->stat[k]);
+        row[SAW_MC_NSTAT] = (double)r->worst[k];
+        d = dset(&w, gs, mi->name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, SAW_MC_NSTAT + 1, row);
+        attr_str(&w, d, "fields", "mean,std,p50,p90,p99,worst_run");
+        attr_str(&w, d, "units", mi->units);
+        attr_i64(&w, d, "worst_run", r->worst[k]);
+        dset_close(d);
+    }
+    if (gm >= 0)
+        H5Gclose(gm);
+    if (gs >= 0)
+        H5Gclose(gs);
+
+    hid_t d = dset(&w, w.file, "status", H5T_STD_I32LE, H5T_NATIVE_INT32, runs, r->status);
+    attr_str(&w, d, "description", "0 ok, else the SAW_E_* status of the failed run");
+    dset_close(d);
+
+    hid_t gd = group(&w, "dispersion");
+    for (int k = 0; k < SAW_MC_NDISP; k++) {
+        d = dset(&w, gd, saw_mc_disp_names[k], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, runs,
+                 r->disp + (size_t)k * runs);
+        attr_str(&w, d, "units", "1");
+        dset_close(d);
+    }
+    if (gd >= 0)
+        H5Gclose(gd);
+
+    hid_t ge = group(&w, "envelope");
+    const hsize_t ne = (hsize_t)r->n_env;
+    d = dset(&w, ge, "t_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, ne, r->env_t);
+    attr_str(&w, d, "units", "s");
+    dset_close(d);
+    d = dset(&w, ge, "p_ref_deg_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, ne, r->env_ref);
+    attr_str(&w, d, "units", "deg/s");
+    dset_close(d);
+    for (int k = 0; k < SAW_MC_NENV; k++) {
+        d = dset(&w, ge, saw_mc_env_names[k], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, ne, r->env[k]);
+        attr_str(&w, d, "units", "deg/s");
+        dset_close(d);
+    }
+    if (ge >= 0)
+        H5Gclose(ge);
+
+    if (w.ocpl_d >= 0)
+        H5Pclose(w.ocpl_d);
+    if (w.ocpl_g >= 0)
+        H5Pclose(w.ocpl_g);
+    if (H5Fclose(w.file) < 0)
+        w.bad = 1;
+    H5Eset_auto2(H5E_DEFAULT, fn, fn_data);
+    if (w.bad) {
+        remove(tmp);
+        return saw_error_set(err, SAW_E_HDF5, "%s: writing the Monte Carlo results failed", path);
+    }
+    if (rename(tmp, path) != 0) {
+        remove(tmp);
+        return saw_error_set(err, SAW_E_IO, "%s: cannot rename into place", path);
+    }
+    return SAW_OK;
+}
