@@ -1,0 +1,909 @@
+/*
+ * sim.c -- closed-loop roll simulation (see saw/sim.h for the physics and conventions).
+ *
+ * State vector of the RK4 integration (x[], index formula fixed by the X_* enum):
+ *   p [rad/s], phi [rad], I [rad/s^2] (PID integral, in output units), xf (derivative
+ *   filter state, [rad/s]), the four surface deflections [rad] (left/right TE, LE),
+ *   beta [rad], r [rad/s] (eq. (6) option).
+ * The PID is a continuous-time law integrated with the plant, so with ideal actuators and
+ * linear aerodynamics the closed loop is a linear ODE and RK4 is 4th-order accurate (the
+ * analytic test of eq. (8)-(9) relies on it). What changes only once per step, at the
+ * step's start t_n: the gust sample (saw_turb_step, zero-order hold), and the strategies'
+ * control effectiveness from the tables (taken from the previous step's first stage,
+ * so no algebraic loop with ideal actuators).
+ *
+ * PID output v is a commanded roll acceleration [rad/s^2]; a strategy turns it into the
+ * antisymmetric TE and LE deflections using an effectiveness model B [1/s^2 per rad]:
+ *   te          B = B_te(V_ref) (q/q_ref)^k                 (conventional, q-scheduled)
+ *   le          B = B_le(V_ref) (q/q_ref)^k
+ *   te-reversal B = sign(B_te(V)) max(|B_te(V)|, floor |B_te(V_ref)|), B_te(V) along the
+ *               trim curve of the tables: past the TE reversal speed the TE deflects the
+ *               other way (the paper's strategy)
+ *   allocate    v split over (TE, LE) minimizing w_te d_te^2 + w_le d_le^2 subject to
+ *               B_te d_te + B_le d_le = v with the tables' current derivatives, saturated
+ *               surfaces fixed at their limit and the rest redistributed to the other.
+ * The achieved v (after position limits) feeds the anti-windup.
+ */
+#include "saw/sim.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "saw/turb.h"
+
+#define DEG (M_PI / 180.0)
+
+enum { X_P = 0, X_PHI, X_I, X_F, X_TEL, X_TER, X_LEL, X_LER, X_BETA, X_R, NX };
+
+const char *const saw_sim_column_names[SAW_SIM_NCOL] = {
+    "t_s",         "V_m_s",       "q_Pa",        "alpha_deg",   "p_ref_deg_s", "p_deg_s",
+    "phi_deg",     "cmd_tef_L_deg", "tef_L_deg", "cmd_tef_R_deg", "tef_R_deg",
+    "cmd_lef_L_deg", "lef_L_deg", "cmd_lef_R_deg", "lef_R_deg", "L_Nm",
+    "u_g_m_s",     "w_g_m_s",     "p_g_deg_s",   "te_reversed", "B_te_per_s2", "B_le_per_s2"};
+
+struct saw_sim {
+    const saw_scenario *sc;
+    int strategy, mode, per_step;
+    saw_sim_aero aero;
+    saw_sim_table_aero tab;
+    saw_sim_linear_aero lin;
+    double mass_kg, Ixx_kgm2, rho_kg_m3, span_m, g_m_s2;
+    double v_ref_m_s, q_ref_Pa;
+    double A_te, A_le;             /* [rad] antisymmetric deflection limits */
+    /* trim curve over V = v0 + i dv, i < n_curve */
+    int n_curve;
+    double v0, dv;
+    double *alpha_c, *bte_c, *ble_c;
+    double v_rev;
+    double bte_ref, ble_ref;       /* [1/s^2] effectiveness at v_ref */
+    int has_turb;
+    saw_turb_params tp;
+    saw_turb turb;
+};
+
+/* ---- providers ------------------------------------------------------------------------ */
+
+static int table_eval(void *ctx, int wing, const saw_sim_wing_in *in, saw_sim_wing_out *o,
+                      saw_error *err)
+{
+    saw_sim_table_aero *ta = ctx;
+    double x[SAW_TABLE_NAXES] = {in->tef_rad / DEG, in->lef_rad / DEG, in->alpha_rad / DEG,
+                                 in->speed_m_s};
+    double y[SAW_TABLE_NOUT];
+    int rc = saw_table_interp(ta->table, &ta->cur[wing], x, y);
+    if (rc < 0)
+        return saw_error_set(err, rc,
+                             "table: query outside the grid (tef %.4g deg, lef %.4g deg, alpha "
+                             "%.4g deg, V %.4g m/s) and off-grid queries are refused",
+                             x[0], x[1], x[2], x[3]);
+    if (rc & SAW_TABLE_BADCELL)
+        return saw_error_set(err, SAW_E_DOMAIN,
+                             "table: cell with a non-converged point at tef %.4g deg, lef %.4g "
+                             "deg, alpha %.4g deg, V %.4g m/s",
+                             x[0], x[1], x[2], x[3]);
+    /* the table's derivatives are per radian (units of saw/table.h) */
+    o->lift_N = y[SAW_T_LIFT];
+    o->dM_dp = y[SAW_T_DM_DP];
+    o->M_Nm = y[SAW_T_M] + y[SAW_T_DM_DP] * in->p_w_rad_s;
+    o->dM_dtef = y[SAW_T_DM_DTEF];
+    o->dM_dlef = y[SAW_T_DM_DLEF];
+    o->dM_dalpha = y[SAW_T_DM_DALPHA];
+    o->dlift_dalpha = y[SAW_T_DLIFT_DALPHA];
+    o->flags = (rc & 0xf) ? SAW_SIM_AERO_CLAMPED : 0;
+    return SAW_OK;
+}
+
+static uint64_t table_counts(const void *ctx, uint64_t clamped[4], uint64_t *bad)
+{
+    const saw_sim_table_aero *ta = ctx;
+    uint64_t q = 0;
+    for (int k = 0; k < 4; k++)
+        clamped[k] = ta->cur[0].clamped[k] + ta->cur[1].clamped[k];
+    *bad = ta->cur[0].bad_cells + ta->cur[1].bad_cells;
+    q = ta->cur[0].queries + ta->cur[1].queries;
+    return q;
+}
+
+static void table_reset(void *ctx)
+{
+    saw_sim_table_aero *ta = ctx;
+    for (int w = 0; w < 2; w++) {
+        int r = ta->cur[w].refuse;
+        saw_table_cursor_init(&ta->cur[w], r);
+    }
+}
+
+void saw_sim_table_aero_init(saw_sim_table_aero *ta, saw_sim_aero *a, const saw_table *t,
+                             int refuse_offgrid)
+{
+    memset(a, 0, sizeof *a);
+    ta->table = t;
+    saw_table_cursor_init(&ta->cur[0], refuse_offgrid);
+    saw_table_cursor_init(&ta->cur[1], refuse_offgrid);
+    a->eval = table_eval;
+    a->ctx = ta;
+    a->counts = table_counts;
+    a->reset_counts = table_reset;
+    const double *ax;
+    int n;
+    ax = saw_table_axis(t, SAW_AX_ALPHA);
+    n = saw_table_axis_len(t, SAW_AX_ALPHA);
+    a->alpha_min_rad = ax[0] * DEG;
+    a->alpha_max_rad = ax[n - 1] * DEG;
+    ax = saw_table_axis(t, SAW_AX_TEF);
+    n = saw_table_axis_len(t, SAW_AX_TEF);
+    a->tef_min_rad = ax[0] * DEG;
+    a->tef_max_rad = ax[n - 1] * DEG;
+    ax = saw_table_axis(t, SAW_AX_LEF);
+    n = saw_table_axis_len(t, SAW_AX_LEF);
+    a->lef_min_rad = ax[0] * DEG;
+    a->lef_max_rad = ax[n - 1] * DEG;
+    a->mass_kg = saw_table_attr_num(t, "mass_kg");
+    a->Ixx_kgm2 = saw_table_attr_num(t, "Ixx_kgm2");
+    a->rho_kg_m3 = saw_table_attr_num(t, "rho_kg_m3");
+    a->span_m = saw_table_attr_num(t, "b_m");
+}
+
+static int linear_eval(void *ctx, int wing, const saw_sim_wing_in *in, saw_sim_wing_out *o,
+                       saw_error *err)
+{
+    const saw_sim_linear_aero *la = ctx;
+    double h = 0.5 * la->Ixx_kgm2;
+    o->dM_dtef = h * la->Lte_per_s2;
+    o->dM_dlef = h * la->Lle_per_s2;
+    o->dM_dp = -h * la->Lp_per_s;
+    o->M_Nm = o->dM_dtef * in->tef_rad + o->dM_dlef * in->lef_rad + o->dM_dp * in->p_w_rad_s;
+    o->lift_N = 0.5 * la->mass_kg * la->g_m_s2;
+    o->dM_dalpha = 0;
+    o->dlift_dalpha = 0;
+    o->flags = 0;
+    return SAW_OK;
+}
+
+void saw_sim_linear_aero_init(saw_sim_linear_aero *la, saw_sim_aero *a, const saw_scenario *sc)
+{
+    memset(a, 0, sizeof *a);
+    la->Lp_per_s = sc->lin_Lp_per_s;
+    la->Lte_per_s2 = sc->lin_Lte_per_s2;
+    la->Lle_per_s2 = sc->lin_Lle_per_s2;
+    la->Ixx_kgm2 = sc->Ixx_kgm2;
+    la->mass_kg = sc->mass_kg;
+    la->g_m_s2 = sc->g_m_s2;
+    a->eval = linear_eval;
+    a->ctx = la;
+    a->alpha_min_rad = -M_PI / 2;
+    a->alpha_max_rad = M_PI / 2;
+    a->tef_min_rad = a->tef_max_rad = a->lef_min_rad = a->lef_max_rad = NAN;
+    a->mass_kg = sc->mass_kg;
+    a->Ixx_kgm2 = sc->Ixx_kgm2;
+    a->rho_kg_m3 = sc->rho_kg_m3;
+    a->span_m = sc->turb_span_m;
+}
+
+/* ---- options ------------------------------------------------------------------------ */
+
+void saw_sim_options_default(saw_sim_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->strategy = -1;
+    o->aero_mode = -1;
+}
+
+void saw_sim_dispersion_nominal(saw_sim_dispersion *d)
+{
+    d->act_tau_scale = d->ixx_scale = d->ctrl_scale = d->damp_scale = 1.0;
+}
+
+size_t saw_sim_trace_rows(const saw_scenario *sc)
+{
+    long n = (long)llround(sc->duration_s / sc->dt_s);
+    return (size_t)(n / sc->record_every + 1);
+}
+
+/* ---- trim curve ----------------------------------------------------------------------- */
+
+static int eval0(saw_sim *s, double alpha, double V, saw_sim_wing_out *o, saw_error *err)
+{
+    saw_sim_wing_in in = {0, 0, alpha, V, 0};
+    return s->aero.eval(s->aero.ctx, SAW_SIM_RIGHT, &in, o, err);
+}
+
+/* alpha with 2 lift(0, 0, alpha, V) = m g: safeguarded Newton/regula falsi in the
+ * provider's alpha domain, warm-started at *alpha. */
+static int trim_solve(saw_sim *s, double V, double *alpha, saw_error *err)
+{
+    double W = s->mass_kg * s->g_m_s2;
+    double a = s->aero.alpha_min_rad, b = s->aero.alpha_max_rad;
+    saw_sim_wing_out o;
+    int rc;
+    if ((rc = eval0(s, a, V, &o, err)))
+        return rc;
+    double fa = 2 * o.lift_N - W;
+    if ((rc = eval0(s, b, V, &o, err)))
+        return rc;
+    double fb = 2 * o.lift_N - W;
+    if (!(fa <= 0 && fb >= 0))
+        return saw_error_set(err, SAW_E_DOMAIN,
+                             "trim: at V = %.4g m/s lift = weight (%.4g N) needs alpha outside "
+                             "[%.4g, %.4g] deg (2 x lift there: %.4g .. %.4g N)",
+                             V, W, a / DEG, b / DEG, fa + W, fb + W);
+    double x = (*alpha > a && *alpha < b) ? *alpha : 0.5 * (a + b);
+    for (int it = 0; it < 100; it++) {
+        if ((rc = eval0(s, x, V, &o, err)))
+            return rc;
+        double f = 2 * o.lift_N - W;
+        if (f == 0 || b - a < 1e-13)
+            break;
+        if (f < 0)
+            a = x, fa = f;
+        else
+            b = x, fb = f;
+        double xn = (o.dlift_dalpha > 0) ? x - f / (2 * o.dlift_dalpha) : NAN;
+        if (!(xn > a && xn < b)) /* Newton left the bracket: regula falsi */
+            xn = a - fa * (b - a) / (fb - fa);
+        if (!(xn > a && xn < b))
+            xn = 0.5 * (a + b);
+        if (fabs(xn - x) < 1e-12) {
+            x = xn;
+            break;
+        }
+        x = xn;
+    }
+    *alpha = x;
+    return SAW_OK;
+}
+
+static int curve_point(saw_sim *s, double V, double *alpha, double *bte, double *ble,
+                       saw_error *err)
+{
+    int rc;
+    if (s->sc->trim_mode == SAW_TRIM_LIFT && s->mode != SAW_AEROMODE_LINEAR) {
+        if ((rc = trim_solve(s, V, alpha, err)))
+            return rc;
+    } else {
+        *alpha = s->sc->trim_alpha_rad;
+    }
+    saw_sim_wing_out o;
+    if ((rc = eval0(s, *alpha, V, &o, err)))
+        return rc;
+    /* antisymmetric deflection +d left, -d right: dL/dd = dM/dd|L + dM/dd|R = 2 dM/dd */
+    *bte = 2 * o.dM_dtef / s->Ixx_kgm2;
+    *ble = 2 * o.dM_dlef / s->Ixx_kgm2;
+    return SAW_OK;
+}
+
+static void curve_at(const saw_sim *s, double V, double *alpha, double *bte, double *ble)
+{
+    double u = (V - s->v0) / s->dv;
+    int i = (int)floor(u);
+    if (i < 0)
+        i = 0, u = 0;
+    if (i > s->n_curve - 2)
+        i = s->n_curve - 2, u = s->n_curve - 1;
+    double f = u - i;
+    *alpha = s->alpha_c[i] + f * (s->alpha_c[i + 1] - s->alpha_c[i]);
+    *bte = s->bte_c[i] + f * (s->bte_c[i + 1] - s->bte_c[i]);
+    *ble = s->ble_c[i] + f * (s->ble_c[i + 1] - s->ble_c[i]);
+}
+
+void saw_sim_trim_at(const saw_sim *s, double v, double *alpha, double *bte, double *ble)
+{
+    curve_at(s, v, alpha, bte, ble);
+}
+
+/* ---- create ---------------------------------------------------------------------------- */
+
+void saw_sim_free(saw_sim *s)
+{
+    if (!s)
+        return;
+    free(s->alpha_c);
+    free(s);
+}
+
+static double pick(double scenario_value, double provider_value)
+{
+    return isnan(scenario_value) ? provider_value : scenario_value;
+}
+
+int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options *o,
+                   saw_error *err)
+{
+    *out = NULL;
+    int strategy = (o && o->strategy >= 0) ? o->strategy : sc->strategy;
+    int mode = (o && o->aero_mode >= 0) ? o->aero_mode : sc->aero;
+    if (strategy < 0 || strategy >= SAW_STRAT_N)
+        return saw_error_set(err, SAW_E_INVAL, "sim: unknown strategy %d", strategy);
+    if (mode < 0 || mode >= SAW_AEROMODE_N)
+        return saw_error_set(err, SAW_E_INVAL, "sim: unknown aero mode %d", mode);
+    if (mode == SAW_AEROMODE_TABLE && !(o && o->table))
+        return saw_error_set(err, SAW_E_INVAL, "sim: aero = table needs a table (--tables)");
+    if (mode == SAW_AEROMODE_DIRECT && !(o && o->aero))
+        return saw_error_set(err, SAW_E_INVAL,
+                             "sim: aero = direct needs the direct solver (--config)");
+    saw_sim *s = calloc(1, sizeof *s);
+    if (!s)
+        return saw_error_set(err, SAW_E_NOMEM, "sim: out of memory");
+    s->sc = sc;
+    s->strategy = strategy;
+    s->mode = mode;
+    s->per_step = sc->aero_eval == SAW_EVAL_STEP ||
+                  (sc->aero_eval == SAW_EVAL_AUTO && mode == SAW_AEROMODE_DIRECT);
+    if (mode == SAW_AEROMODE_TABLE)
+        saw_sim_table_aero_init(&s->tab, &s->aero, o->table, sc->refuse_offgrid);
+    else if (mode == SAW_AEROMODE_LINEAR) {
+        saw_sim_linear_aero_init(&s->lin, &s->aero, sc);
+        if (o && o->table) { /* constants from the table when the scenario has none */
+            if (isnan(s->lin.Ixx_kgm2))
+                s->lin.Ixx_kgm2 = saw_table_attr_num(o->table, "Ixx_kgm2");
+            if (isnan(s->lin.mass_kg))
+                s->lin.mass_kg = saw_table_attr_num(o->table, "mass_kg");
+            s->aero.Ixx_kgm2 = s->lin.Ixx_kgm2;
+            s->aero.mass_kg = s->lin.mass_kg;
+            s->aero.rho_kg_m3 = pick(sc->rho_kg_m3, saw_table_attr_num(o->table, "rho_kg_m3"));
+            s->aero.span_m = pick(sc->turb_span_m, saw_table_attr_num(o->table, "b_m"));
+        }
+    } else
+        s->aero = *o->aero;
+
+    int rc = SAW_OK;
+    s->mass_kg = pick(sc->mass_kg, s->aero.mass_kg);
+    s->Ixx_kgm2 = pick(sc->Ixx_kgm2, s->aero.Ixx_kgm2);
+    s->rho_kg_m3 = pick(sc->rho_kg_m3, s->aero.rho_kg_m3);
+    s->span_m = pick(sc->turb_span_m, s->aero.span_m);
+    s->g_m_s2 = sc->g_m_s2;
+    if (mode == SAW_AEROMODE_LINEAR) {
+        s->lin.Ixx_kgm2 = s->Ixx_kgm2;
+        s->lin.mass_kg = s->mass_kg;
+    }
+    if (!(s->Ixx_kgm2 > 0) || !isfinite(s->Ixx_kgm2))
+        rc = saw_error_set(err, SAW_E_INVAL, "%s: aircraft.Ixx_kgm2: required (not in the %s)",
+                           sc->path, mode == SAW_AEROMODE_LINEAR ? "scenario" : "table");
+    else if (!(s->rho_kg_m3 > 0) || !isfinite(s->rho_kg_m3))
+        rc = saw_error_set(err, SAW_E_INVAL, "%s: aircraft.rho_kg_m3: required", sc->path);
+    else if (sc->trim_mode == SAW_TRIM_LIFT && mode != SAW_AEROMODE_LINEAR &&
+             !(s->mass_kg > 0 && isfinite(s->mass_kg)))
+        rc = saw_error_set(err, SAW_E_INVAL, "%s: aircraft.mass_kg: required for trim.mode = lift",
+                           sc->path);
+    if (rc)
+        goto fail;
+
+    s->A_te = fmin(sc->te_max_rad, -sc->te_min_rad);
+    s->A_le = fmin(sc->le_max_rad, -sc->le_min_rad);
+    if (!isnan(sc->q_ref_Pa)) {
+        s->q_ref_Pa = sc->q_ref_Pa;
+        s->v_ref_m_s = sqrt(2 * sc->q_ref_Pa / s->rho_kg_m3);
+    } else {
+        s->v_ref_m_s = isnan(sc->v_ref_m_s) ? sc->v_initial_m_s : sc->v_ref_m_s;
+        s->q_ref_Pa = 0.5 * s->rho_kg_m3 * s->v_ref_m_s * s->v_ref_m_s;
+    }
+
+    /* trim curve over the schedule's speeds and v_ref, one dv beyond each end */
+    double vmin, vmax;
+    saw_scenario_speed_range(sc, &vmin, &vmax);
+    vmin = fmin(vmin, s->v_ref_m_s);
+    vmax = fmax(vmax, s->v_ref_m_s);
+    s->dv = sc->trim_dv_m_s;
+    s->v0 = fmax(vmin - s->dv, 0.5 * vmin);
+    s->n_curve = (int)ceil((vmax + s->dv - s->v0) / s->dv) + 1;
+    if (s->n_curve < 2)
+        s->n_curve = 2;
+    if (s->n_curve > 1000000) {
+        rc = saw_error_set(err, SAW_E_INVAL, "%s: trim.dv_m_s: %g gives more than 1e6 trim points",
+                           sc->path, s->dv);
+        goto fail;
+    }
+    s->alpha_c = malloc(3 * (size_t)s->n_curve * sizeof(double));
+    if (!s->alpha_c) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "sim: out of memory");
+        goto fail;
+    }
+    s->bte_c = s->alpha_c + s->n_curve;
+    s->ble_c = s->bte_c + s->n_curve;
+    double alpha = 0.5 * (s->aero.alpha_min_rad + s->aero.alpha_max_rad);
+    for (int i = 0; i < s->n_curve; i++) {
+        double V = s->v0 + i * s->dv;
+        if ((rc = curve_point(s, V, &alpha, &s->bte_c[i], &s->ble_c[i], err)))
+            goto fail;
+        s->alpha_c[i] = alpha;
+    }
+    /* TE reversal speed: first + to - change of the TE effectiveness along the curve */
+    s->v_rev = NAN;
+    for (int i = 0; i + 1 < s->n_curve; i++)
+        if (s->bte_c[i] > 0 && s->bte_c[i + 1] <= 0) {
+            double f = s->bte_c[i] / (s->bte_c[i] - s->bte_c[i + 1]);
+            s->v_rev = s->v0 + (i + f) * s->dv;
+            break;
+        }
+    double a_ref;
+    curve_at(s, s->v_ref_m_s, &a_ref, &s->bte_ref, &s->ble_ref);
+    if ((strategy == SAW_STRAT_TE || strategy == SAW_STRAT_TE_REVERSAL) && s->bte_ref == 0) {
+        rc = saw_error_set(err, SAW_E_DOMAIN, "%s: TE effectiveness is 0 at v_ref = %.4g m/s",
+                           sc->path, s->v_ref_m_s);
+        goto fail;
+    }
+    if (strategy == SAW_STRAT_LE && s->ble_ref == 0) {
+        rc = saw_error_set(err, SAW_E_DOMAIN, "%s: LE effectiveness is 0 at v_ref = %.4g m/s",
+                           sc->path, s->v_ref_m_s);
+        goto fail;
+    }
+
+    s->has_turb = sc->w20_m_s > 0 || sc->n_gust > 0;
+    if (s->has_turb) {
+        saw_turb_params_default(&s->tp);
+        s->tp.w20_m_s = sc->w20_m_s;
+        s->tp.height_m = sc->turb_height_m;
+        s->tp.span_m = s->span_m;
+        s->tp.dt_s = sc->dt_s;
+        saw_turb_spec spec;
+        if (!(s->span_m > 0)) {
+            rc = saw_error_set(err, SAW_E_INVAL, "%s: turbulence.span_m: required (no span in "
+                               "the table)", sc->path);
+            goto fail;
+        }
+        if ((rc = saw_turb_spec_compute(&s->tp, &spec, err))) {
+            saw_error_prefix(err, "%s: turbulence", sc->path);
+            goto fail;
+        }
+    }
+    if (s->aero.reset_counts)
+        s->aero.reset_counts(s->aero.ctx);
+    *out = s;
+    return SAW_OK;
+fail:
+    saw_sim_free(s);
+    return rc;
+}
+
+double saw_sim_te_reversal_speed(const saw_sim *s) { return s->v_rev; }
+int saw_sim_strategy(const saw_sim *s) { return s->strategy; }
+int saw_sim_aero_mode(const saw_sim *s) { return s->mode; }
+
+/* ---- one run --------------------------------------------------------------------------- */
+
+/* Inputs that depend on time only (three distinct times per RK4 step). */
+typedef struct tinput {
+    double t, Vs, Vair, alpha, q, r, sched, bte_c, ble_c;
+} tinput;
+
+/* What stays fixed over one step. */
+typedef struct hold {
+    double ug, wg, pg;           /* gusts */
+    double bte, ble;             /* [1/s^2] current effectiveness (tables, state) */
+    double tau, ixx;             /* dispersed actuator lag, inertia */
+    double cs, ds;               /* dispersion scales of control moment and damping */
+    saw_sim_wing_in base_in[2];  /* per-step aero: linearization point */
+    saw_sim_wing_out base[2];
+} hold;
+
+/* Outputs of one derivative evaluation. */
+typedef struct aux {
+    double cmd[4];               /* surface commands [rad] */
+    double defl[4];              /* surface deflections used [rad] */
+    double L_Nm;
+    double bte_w, ble_w;         /* per-wing sums 2 dM/dd / Ixx at this state */
+    int sat;
+    int aflags;
+} aux;
+
+static void set_time(const saw_sim *s, const hold *h, double t, tinput *ti)
+{
+    const saw_scenario *sc = s->sc;
+    double bte, ble, at;
+    ti->t = t;
+    ti->Vs = saw_scenario_speed(sc, t);
+    curve_at(s, ti->Vs, &at, &bte, &ble);
+    ti->bte_c = bte;
+    ti->ble_c = ble;
+    ti->Vair = ti->Vs - h->ug;
+    if (ti->Vair < 1.0)
+        ti->Vair = 1.0;
+    ti->alpha = at - h->wg / ti->Vair;
+    ti->q = 0.5 * s->rho_kg_m3 * ti->Vair * ti->Vair;
+    ti->r = saw_scenario_ref(sc, t);
+    double k = sc->schedule_k;
+    ti->sched = k == 0 ? 1.0 : k == 1 ? ti->q / s->q_ref_Pa : pow(ti->q / s->q_ref_Pa, k);
+}
+
+static double clampd(double x, double lo, double hi) { return x < lo ? lo : x > hi ? hi : x; }
+
+/* Least-norm split of v over TE (0) and LE (1) with limits A; returns achieved v. */
+static double allocate2(double v, const double B[2], const double w[2], const double A[2],
+                        double d[2])
+{
+    int fixed[2] = {0, 0};
+    d[0] = d[1] = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        double rem = v, S = 0;
+        for (int i = 0; i < 2; i++) {
+            if (fixed[i])
+                rem -= B[i] * d[i];
+            else
+                S += B[i] * B[i] / w[i];
+        }
+        if (!(S > 0))
+            break;
+        int worst = -1;
+        double wr = 1;
+        for (int i = 0; i < 2; i++)
+            if (!fixed[i]) {
+                d[i] = B[i] / w[i] * rem / S;
+                double r = fabs(d[i]) / A[i];
+                if (r > wr)
+                    wr = r, worst = i;
+            }
+        if (worst < 0)
+            break;
+        d[worst] = d[worst] > 0 ? A[worst] : -A[worst];
+        fixed[worst] = 1;
+    }
+    for (int i = 0; i < 2; i++)
+        d[i] = clampd(d[i], -A[i], A[i]);
+    return B[0] * d[0] + B[1] * d[1];
+}
+
+static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, double *dx,
+                 aux *ax, saw_error *err)
+{
+    const saw_scenario *sc = s->sc;
+    double p = x[X_P];
+    double e = ti->r - p;
+
+    /* PID, derivative filtered: xf' = (y - xf)/tau_d, dy/dt ~ (y - xf)/tau_d */
+    double y = sc->deriv_on == SAW_DERIV_ERROR ? e : p;
+    double ydot = (y - x[X_F]) / sc->tau_d_s;
+    double D = sc->deriv_on == SAW_DERIV_ERROR ? sc->kd * ydot : -sc->kd * ydot;
+    double v = sc->kp_per_s * e + x[X_I] + D;
+
+    /* strategy: v -> antisymmetric deflections */
+    double dte = 0, dle = 0, vach = 0;
+    switch (s->strategy) {
+    case SAW_STRAT_TE: {
+        double B = s->bte_ref * ti->sched;
+        dte = clampd(v / B, -s->A_te, s->A_te);
+        vach = B * dte;
+        break;
+    }
+    case SAW_STRAT_LE: {
+        double B = s->ble_ref * ti->sched;
+        dle = clampd(v / B, -s->A_le, s->A_le);
+        vach = B * dle;
+        break;
+    }
+    case SAW_STRAT_TE_REVERSAL: {
+        double mag = fmax(fabs(ti->bte_c), sc->eff_floor * fabs(s->bte_ref));
+        double B = ti->bte_c >= 0 ? mag : -mag;
+        dte = clampd(v / B, -s->A_te, s->A_te);
+        vach = B * dte;
+        break;
+    }
+    default: {
+        double B[2] = {h->bte, h->ble}, w[2] = {sc->w_te, sc->w_le}, A[2] = {s->A_te, s->A_le};
+        double d[2];
+        vach = allocate2(v, B, w, A, d);
+        dte = d[0];
+        dle = d[1];
+        break;
+    }
+    }
+    ax->sat = fabs(dte) >= s->A_te * (1 - 1e-12) || fabs(dle) >= s->A_le * (1 - 1e-12);
+
+    /* anti-windup of the integral (output units): I' = Ki e (+ (v_ach - v)/Tt) */
+    double Idot = sc->ki_per_s2 * e;
+    if (sc->ki_per_s2 == 0) /* no integral action: nothing to wind up or unwind */
+        Idot = 0;
+    else if (sc->antiwindup == SAW_AW_BACKCALC)
+        Idot += (vach - v) / sc->tt_s;
+    else if (sc->antiwindup == SAW_AW_CLAMP && vach != v && Idot * v > 0)
+        Idot = 0;
+    dx[X_I] = Idot;
+    dx[X_F] = (y - x[X_F]) / sc->tau_d_s;
+
+    /* actuators: command per surface (left +d, right -d), lag + rate limit */
+    ax->cmd[0] = clampd(dte, sc->te_min_rad, sc->te_max_rad);
+    ax->cmd[1] = clampd(-dte, sc->te_min_rad, sc->te_max_rad);
+    ax->cmd[2] = clampd(dle, sc->le_min_rad, sc->le_max_rad);
+    ax->cmd[3] = clampd(-dle, sc->le_min_rad, sc->le_max_rad);
+    for (int i = 0; i < 4; i++) {
+        if (h->tau > 0) {
+            ax->defl[i] = x[X_TEL + i];
+            double rate = (ax->cmd[i] - ax->defl[i]) / h->tau;
+            dx[X_TEL + i] = clampd(rate, -sc->act_rate_rad_s, sc->act_rate_rad_s);
+        } else {
+            ax->defl[i] = ax->cmd[i];
+            dx[X_TEL + i] = 0;
+        }
+    }
+
+    /* aerodynamics of each wing: right wing sees p - p_g, the left its mirror */
+    double pr = p - h->pg;
+    saw_sim_wing_in in[2] = {
+        {ax->defl[0], ax->defl[2], ti->alpha, ti->Vair, -pr},
+        {ax->defl[1], ax->defl[3], ti->alpha, ti->Vair, pr},
+    };
+    saw_sim_wing_out o[2];
+    ax->aflags = 0;
+    for (int w = 0; w < 2; w++) {
+        if (s->per_step) {
+            const saw_sim_wing_out *b = &h->base[w];
+            const saw_sim_wing_in *bi = &h->base_in[w];
+            o[w] = *b;
+            o[w].M_Nm = b->M_Nm + b->dM_dtef * (in[w].tef_rad - bi->tef_rad) +
+                        b->dM_dlef * (in[w].lef_rad - bi->lef_rad) +
+                        b->dM_dp * (in[w].p_w_rad_s - bi->p_w_rad_s) +
+                        b->dM_dalpha * (in[w].alpha_rad - bi->alpha_rad);
+        } else {
+            int rc = s->aero.eval(s->aero.ctx, w, &in[w], &o[w], err);
+            if (rc)
+                return rc;
+        }
+        ax->aflags |= o[w].flags;
+    }
+    double Mw[2];
+    for (int w = 0; w < 2; w++) {
+        double damp = o[w].dM_dp * in[w].p_w_rad_s;
+        Mw[w] = h->cs * (o[w].M_Nm - damp) + h->ds * damp;
+    }
+    ax->L_Nm = Mw[SAW_SIM_LEFT] - Mw[SAW_SIM_RIGHT];
+    ax->bte_w = (o[0].dM_dtef + o[1].dM_dtef) / s->Ixx_kgm2;
+    ax->ble_w = (o[0].dM_dlef + o[1].dM_dlef) / s->Ixx_kgm2;
+
+    /* roll dynamics, eq. (4)/(6)-(7): Ixx p' = L (+ Ixz r' and the beta, r terms) */
+    double pdot = ax->L_Nm / h->ixx;
+    if (sc->lat_enabled) {
+        double beta = x[X_BETA], r = x[X_R];
+        double rdot = sc->N_beta_per_s2 * beta + sc->N_r_per_s * r + sc->N_p_per_s * p;
+        dx[X_R] = rdot;
+        /* small-angle side-slip equation: beta' = Y_beta beta - r + (g/V) phi */
+        dx[X_BETA] = sc->Y_beta_per_s * beta - r + s->g_m_s2 / ti->Vair * x[X_PHI];
+        pdot += sc->L_beta_per_s2 * beta + sc->L_r_per_s * r + sc->ixz_over_ixx * rdot;
+    } else {
+        dx[X_R] = dx[X_BETA] = 0;
+    }
+    dx[X_P] = pdot;
+    dx[X_PHI] = p;
+    return SAW_OK;
+}
+
+/* Per-step aero linearization at the step's start state (commands from hold's B). */
+static int base_eval(saw_sim *s, hold *h, const tinput *ti, const double *x, saw_error *err)
+{
+    /* the surfaces at t_n: states, or for ideal actuators the commands, which need a
+     * derivative evaluation; one with a zero-moment base gives exactly those commands */
+    double dx[NX];
+    aux ax;
+    int per = s->per_step;
+    memset(h->base, 0, sizeof h->base);
+    memset(h->base_in, 0, sizeof h->base_in);
+    s->per_step = 1;
+    deriv(s, h, ti, x, dx, &ax, err);
+    s->per_step = per;
+    double pr = x[X_P] - h->pg;
+    saw_sim_wing_in in[2] = {
+        {ax.defl[0], ax.defl[2], ti->alpha, ti->Vair, -pr},
+        {ax.defl[1], ax.defl[3], ti->alpha, ti->Vair, pr},
+    };
+    for (int w = 0; w < 2; w++) {
+        int rc = s->aero.eval(s->aero.ctx, w, &in[w], &h->base[w], err);
+        if (rc)
+            return rc;
+        h->base_in[w] = in[w];
+    }
+    return SAW_OK;
+}
+
+typedef struct wstate {
+    int idx;            /* current window, -1 before the first */
+    double last_out;    /* time of the last sample outside the band */
+    double last_t;
+    int nsamp;
+} wstate;
+
+static void window_close(const saw_scenario *sc, saw_sim_metrics *m, wstate *ws, double dt)
+{
+    if (ws->idx < 0)
+        return;
+    saw_sim_window *w = &m->win[ws->idx];
+    if (ws->last_out < w->t0_s)
+        w->settle_s = 0;
+    else if (ws->last_out >= ws->last_t && ws->nsamp > 1)
+        w->settle_s = INFINITY;
+    else
+        w->settle_s = ws->last_out + dt - w->t0_s;
+    w->tracked = w->settle_s <= sc->req_settle_s;
+    if (w->tracked)
+        m->n_tracked++;
+    if (!(w->settle_s <= m->settle_worst_s))
+        m->settle_worst_s = w->settle_s;
+    w->te_authority = !(w->rev_margin < sc->req_te_margin);
+}
+
+int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersion *disp,
+                saw_sim_trace *trace, saw_sim_metrics *m, saw_error *err)
+{
+    const saw_scenario *sc = s->sc;
+    saw_sim_dispersion nominal;
+    if (!disp) {
+        saw_sim_dispersion_nominal(&nominal);
+        disp = &nominal;
+    }
+    memset(m, 0, sizeof *m);
+    m->v_rev_m_s = s->v_rev;
+    m->settle_worst_s = 0;
+    if (trace)
+        trace->n_rows = trace->dropped = 0;
+    if (s->aero.reset_counts)
+        s->aero.reset_counts(s->aero.ctx);
+
+    /* windows: the reference steps with a non-zero jump inside [0, duration) */
+    for (int i = 0; i < sc->n_level && m->n_windows < SAW_SIM_MAX_WINDOWS; i++) {
+        const saw_scn_level *L = &sc->level[i];
+        if (!L->is_step || L->jump_rad_s == 0 || L->t0_s >= sc->duration_s)
+            continue;
+        saw_sim_window *w = &m->win[m->n_windows++];
+        w->t0_s = L->t0_s;
+        w->jump_deg_s = L->jump_rad_s / DEG;
+        w->v_min_m_s = INFINITY;
+        w->v_max_m_s = -INFINITY;
+        w->rev_margin = INFINITY;
+        w->max_err_after_deg_s = 0;
+    }
+    for (int i = 0; i < m->n_windows; i++)
+        m->win[i].t1_s = i + 1 < m->n_windows ? m->win[i + 1].t0_s : sc->duration_s;
+
+    int rc = SAW_OK;
+    if (s->has_turb) {
+        if ((rc = saw_turb_init(&s->turb, &s->tp, seed, run, err)))
+            return rc;
+        for (int i = 0; i < sc->n_gust; i++) {
+            const saw_scn_gust *g = &sc->gust[i];
+            saw_turb_gust tg = {g->t0_s, g->length_m, g->u_m_s, g->w_m_s, g->p_rad_s,
+                                g->ramp_down};
+            if ((rc = saw_turb_add_gust(&s->turb, &tg, err)))
+                return rc;
+        }
+    }
+
+    hold h;
+    memset(&h, 0, sizeof h);
+    h.tau = sc->act_tau_s * disp->act_tau_scale;
+    h.ixx = s->Ixx_kgm2 * disp->ixx_scale;
+    h.cs = disp->ctrl_scale;
+    h.ds = disp->damp_scale;
+    double x[NX] = {0}, xt[NX], k1[NX], k2[NX], k3[NX], k4[NX];
+    const double dt = sc->dt_s;
+    const long N = (long)llround(sc->duration_s / dt);
+
+    /* initial effectiveness: the trim curve at t = 0 (zero deflections) */
+    {
+        double a;
+        curve_at(s, saw_scenario_speed(sc, 0), &a, &h.bte, &h.ble);
+    }
+    double sum_e2 = 0;
+    wstate ws = {-1, -INFINITY, 0, 0};
+    tinput t0, th, t1;
+    aux ax, axs;
+    for (long n = 0; n <= N; n++) {
+        double t = n * dt;
+        double gust[3] = {0, 0, 0};
+        if (s->has_turb && n < N)
+            saw_turb_step(&s->turb, saw_scenario_speed(sc, t), gust);
+        else if (s->has_turb)
+            saw_turb_sample(&s->turb, gust);
+        h.ug = gust[SAW_TURB_U];
+        h.wg = gust[SAW_TURB_W];
+        h.pg = gust[SAW_TURB_P];
+        set_time(s, &h, t, &t0);
+        if (s->per_step && (rc = base_eval(s, &h, &t0, x, err)))
+            break;
+        if ((rc = deriv(s, &h, &t0, x, k1, &ax, err)))
+            break;
+
+        /* ---- sample at t_n: metrics and trace ---- */
+        double e = t0.r - x[X_P];
+        double edeg = fabs(e) / DEG;
+        sum_e2 += edeg * edeg;
+        if (edeg > m->max_err_deg_s)
+            m->max_err_deg_s = edeg;
+        if (fabs(x[X_P]) / DEG > m->max_p_deg_s)
+            m->max_p_deg_s = fabs(x[X_P]) / DEG;
+        for (int i = 0; i < 2; i++) {
+            m->max_tef_deg = fmax(m->max_tef_deg, fabs(ax.defl[i]) / DEG);
+            m->max_lef_deg = fmax(m->max_lef_deg, fabs(ax.defl[2 + i]) / DEG);
+        }
+        if (ax.sat && n < N)
+            m->saturated_s += dt;
+        while (ws.idx + 1 < m->n_windows && t >= m->win[ws.idx + 1].t0_s - 1e-9 * dt) {
+            window_close(sc, m, &ws, dt);
+            ws.idx++;
+            ws.last_out = -INFINITY;
+            ws.nsamp = 0;
+        }
+        if (ws.idx >= 0) {
+            saw_sim_window *w = &m->win[ws.idx];
+            if (edeg > sc->req_band * fabs(w->jump_deg_s))
+                ws.last_out = t;
+            ws.last_t = t;
+            ws.nsamp++;
+            w->v_min_m_s = fmin(w->v_min_m_s, t0.Vair);
+            w->v_max_m_s = fmax(w->v_max_m_s, t0.Vair);
+            if (!isnan(s->v_rev))
+                w->rev_margin = fmin(w->rev_margin, fabs(t0.Vs - s->v_rev) / s->v_rev);
+            if (t >= w->t0_s + sc->req_settle_s) {
+                w->max_err_after_deg_s = fmax(w->max_err_after_deg_s, edeg);
+                m->max_err_settled_deg_s = fmax(m->max_err_settled_deg_s, edeg);
+            }
+        }
+        if (trace && n % sc->record_every == 0) {
+            if (trace->n_rows < trace->max_rows) {
+                double *r = trace->rows + trace->n_rows * SAW_SIM_NCOL;
+                r[SAW_SIM_C_T] = t;
+                r[SAW_SIM_C_V] = t0.Vair;
+                r[SAW_SIM_C_Q] = t0.q;
+                r[SAW_SIM_C_ALPHA] = t0.alpha / DEG;
+                r[SAW_SIM_C_PREF] = t0.r / DEG;
+                r[SAW_SIM_C_P] = x[X_P] / DEG;
+                r[SAW_SIM_C_PHI] = x[X_PHI] / DEG;
+                for (int i = 0; i < 4; i++) {
+                    r[SAW_SIM_C_CMD_TEF_L + 2 * i] = ax.cmd[i] / DEG;
+                    r[SAW_SIM_C_TEF_L + 2 * i] = ax.defl[i] / DEG;
+                }
+                r[SAW_SIM_C_LROLL] = ax.L_Nm;
+                r[SAW_SIM_C_UG] = h.ug;
+                r[SAW_SIM_C_WG] = h.wg;
+                r[SAW_SIM_C_PG] = h.pg / DEG;
+                r[SAW_SIM_C_REV] = t0.bte_c < 0;
+                r[SAW_SIM_C_BTE] = h.bte;
+                r[SAW_SIM_C_BLE] = h.ble;
+                trace->n_rows++;
+            } else
+                trace->dropped++;
+        }
+        m->t_end_s = t;
+        if (!isfinite(x[X_P]) || fabs(x[X_P]) > 10.0) {
+            m->diverged = 1;
+            break;
+        }
+        if (n == N)
+            break;
+
+        /* ---- RK4 step t_n -> t_n + dt ---- */
+        set_time(s, &h, t + 0.5 * dt, &th);
+        set_time(s, &h, t + dt, &t1);
+        for (int i = 0; i < NX; i++)
+            xt[i] = x[i] + 0.5 * dt * k1[i];
+        if ((rc = deriv(s, &h, &th, xt, k2, &axs, err)))
+            break;
+        for (int i = 0; i < NX; i++)
+            xt[i] = x[i] + 0.5 * dt * k2[i];
+        if ((rc = deriv(s, &h, &th, xt, k3, &axs, err)))
+            break;
+        for (int i = 0; i < NX; i++)
+            xt[i] = x[i] + dt * k3[i];
+        if ((rc = deriv(s, &h, &t1, xt, k4, &axs, err)))
+            break;
+        for (int i = 0; i < NX; i++)
+            x[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+        /* position limits are hard stops: RK4 must not carry a surface past them */
+        x[X_TEL] = clampd(x[X_TEL], sc->te_min_rad, sc->te_max_rad);
+        x[X_TER] = clampd(x[X_TER], sc->te_min_rad, sc->te_max_rad);
+        x[X_LEL] = clampd(x[X_LEL], sc->le_min_rad, sc->le_max_rad);
+        x[X_LER] = clampd(x[X_LER], sc->le_min_rad, sc->le_max_rad);
+        /* effectiveness for the next step: the tables at this step's start state */
+        h.bte = ax.bte_w;
+        h.ble = ax.ble_w;
+        m->steps++;
+    }
+    window_close(sc, m, &ws, dt);
+    if (m->diverged) /* windows never reached stay unsettled */
+        for (int i = ws.idx + 1; i < m->n_windows; i++) {
+            m->win[i].settle_s = INFINITY;
+            m->settle_worst_s = INFINITY;
+        }
+    long ns = m->steps + 1;
+    m->rms_err_deg_s = sqrt(sum_e2 / (double)ns);
+    if (s->aero.counts)
+        m->lookups = s->aero.counts(s->aero.ctx, m->clamped, &m->bad_cells);
+    return rc;
+}
