@@ -47,7 +47,7 @@ static void make_wing(saw_wing *w, double sweep_deg, double EI, const char *te_s
              "[aircraft]\nmass_kg = 12\nIxx_kgm2 = 1.5\nIzz_kgm2 = 2.5\nIxz_kgm2 = 0\n"
              "S_m2 = 0.9\nb_m = 3\n"
              "[atmosphere]\ndensity_kg_m3 = %g\n"
-             "[solver]\nmethod = %s\nv_max_m_s = 400\npanels = 120\n",
+             "[solver]\nmethod = %s\nv_max_m_s = 300\npanels = 120\n",
              L_M, C_M, C_M, sweep_deg, EA_XC, EI, GJ, te_sections, RHO, method);
     saw_error err;
     int rc = saw_config_parse(w, text, "test-wing", &err);
@@ -318,8 +318,9 @@ Test(aero_newton, converges_quadratically)
     for (int k = 0; k + 1 < nh; k++) {
         cr_log_info("iteration %d: relative residual %.3e", k, h[k]);
         /* the asymptotic range: r_k small enough for the quadratic term to dominate, and
-         * r_{k+1} above round-off (~1e-14) */
-        if (h[k] < 1e-2 && h[k + 1] > 1e-14) {
+         * r_{k+1} well above the round-off floor of |K d - F|/|F| (~5e-12 measured: K d and
+         * F cancel to that relative level with K's EI/l^3 entries) */
+        if (h[k] < 1e-1 && h[k + 1] > 1e-10) {
             const double order = log(h[k + 1]) / log(h[k]);
             cr_assert(order > 1.8, "iteration %d: r %g -> %g, order %g", k, h[k], h[k + 1], order);
             checked++;
