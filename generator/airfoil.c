@@ -309,6 +309,13 @@ int saw_airfoil_check(int n, const double *x, const double *y, const int *line,
             ile = i;
     double xte = 0.5 * (x[0] + x[n - 1]), yte = 0.5 * (y[0] + y[n - 1]);
     double chord = hypot(xte - x[ile], yte - y[ile]);
+    double gap = hypot(x[0] - x[n - 1], y[0] - y[n - 1]);
+    if (!(chord > 0) || gap > SAW_AIRFOIL_TE_GAP_MAX * chord) {
+        snprintf(msg, sizeof msg,
+                 "not a closed contour: first and last (trailing-edge) points are %.3g chord "
+                 "apart, at most %.3g allowed", chord > 0 ? gap / chord : INFINITY, SAW_AIRFOIL_TE_GAP_MAX);
+        return fail_at(err, SAW_E_INVAL, what, line, n - 1, msg);
+    }
     if (ile == 0 || ile == n - 1 || !(chord > 0)) {
         snprintf(msg, sizeof msg,
                  "points out of order: the most forward point is the %s one; Selig order runs "
@@ -318,13 +325,6 @@ int saw_airfoil_check(int n, const double *x, const double *y, const int *line,
     for (int i = 1; i < n; i++)
         if (hypot(x[i] - x[i - 1], y[i] - y[i - 1]) <= 1e-9 * chord)
             return fail_at(err, SAW_E_INVAL, what, line, i, "repeats the previous point");
-    double gap = hypot(x[0] - x[n - 1], y[0] - y[n - 1]);
-    if (gap > SAW_AIRFOIL_TE_GAP_MAX * chord) {
-        snprintf(msg, sizeof msg,
-                 "not a closed contour: first and last (trailing-edge) points are %.3g chord "
-                 "apart, at most %.3g allowed", gap / chord, SAW_AIRFOIL_TE_GAP_MAX);
-        return fail_at(err, SAW_E_INVAL, what, line, n - 1, msg);
-    }
     /* x must fall from the upper TE to the LE and rise to the lower TE; a back-step of
      * more than 1e-4 chord is a point out of order (smaller wiggles are round-off). */
     double tol = 1e-4 * chord;
