@@ -15,7 +15,7 @@
  * projected on the normal of the tilted section, hence the cphi in alpha_n. Both are
  * differentiated exactly in the tangent.
  *
- * Solve R(d) = K d - F(d) = 0 (eq. (2)) by Newton with T = K - dF/dd, LU (dgetrf), or by
+ * Solve R(d) = K d - F(d) = 0 (eq. (2)) by Newton with T = K - dF/dd, band LU (dgbtrf), or by
  * the paper's fixed point K d_{j+1} = F(d_j) (eq. (3)) with the beam's Cholesky.
  * Divergence: det T <= 0 at the solution (an odd number of real eigenvalues of T crossed
  * zero; the first crossing is static divergence). Sensitivities dd/dx = T^-1 dF/dx.
@@ -39,6 +39,19 @@
 #define FLAP_H_DEG 0.5
 #define WS_CACHE 8 /* workspace-private section pairs (LRU); a solve needs at most 4 */
 
+/* Each beam couples the 6 dofs of its two nodes, so K and the aerodynamic tangent are
+ * banded with 5 sub- and super-diagonals: LU in LAPACK band storage (dgbtrf) costs
+ * ~n kl (kl+ku) flops instead of 2n^3/3 and is what keeps a solve at tens of us. Storage:
+ * A(i, j) at AB[(KL + KU + i - j) + j BAND_LD], BAND_LD = 2 KL + KU + 1 (room for fill-in). */
+#define BAND_KL 5
+#define BAND_KU 5
+#define BAND_LD (2 * BAND_KL + BAND_KU + 1)
+
+static inline size_t band(int i, int j)
+{
+    return (size_t)(BAND_KL + BAND_KU + i - j) + (size_t)j * BAND_LD;
+}
+
 /* The sections of one (tef, lef) geometry and its central-difference partners. */
 typedef struct entry {
     double te_deg, le_deg;       /* [deg] key */
@@ -57,7 +70,8 @@ struct saw_aero_model {
     int *gd;              /* global dof of local dof k of beam e (-1 = clamped root), 6 per beam */
     double *kg;           /* [-] K/GJ per beam (twist bubble) */
     unsigned char *in_te, *in_le;
-    const double *Kmat;   /* beam stiffness ndof x ndof */
+    const double *Kmat;   /* beam stiffness ndof x ndof (dense, column-major) */
+    double *Kband;        /* the same in LAPACK band storage, BAND_LD x ndof (see band()) */
     saw_airfoil af;       /* base airfoil (read only) */
     saw_section_options opt;
     entry **ent;          /* prepared geometries, sorted by (te, le) */
@@ -219,6 +233,7 @@ void saw_aero_model_free(saw_aero_model *m)
     free(m->kg);
     free(m->in_te);
     free(m->in_le);
+    free(m->Kband);
     free(m->wing.text);
     free(m);
 }
@@ -254,6 +269,21 @@ int saw_aero_model_create(saw_aero_model **out, const saw_wing *wing, saw_error 
     m->n = n;
     m->ndof = saw_beam_ndof(m->beam);
     m->Kmat = saw_beam_stiffness(m->beam);
+    m->Kband = calloc((size_t)BAND_LD * (size_t)m->ndof, sizeof(double));
+    if (!m->Kband) {
+        saw_aero_model_free(m);
+        return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory");
+    }
+    for (int j = 0; j < m->ndof; j++)
+        for (int i = j - BAND_KU; i <= j + BAND_KL; i++)
+            if (i >= 0 && i < m->ndof)
+                m->Kband[band(i, j)] = m->Kmat[i + (size_t)j * m->ndof];
+#ifndef NDEBUG
+    /* the element connectivity makes K banded: nothing outside |i - j| <= 5 */
+    for (int j = 0; j < m->ndof; j++)
+        for (int i = 0; i < m->ndof; i++)
+            assert(abs(i - j) <= BAND_KL || m->Kmat[i + (size_t)j * m->ndof] == 0.0);
+#endif
     const double L = wing->sweep_deg * DEG;
     m->cosL = cos(L);
     m->sinL = sin(L);
@@ -385,8 +415,8 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     const size_t nd = (size_t)m->ndof, ns = (size_t)m->n;
     s->nhist = 0;
     const size_t nh = (size_t)(m->wing.max_iter > 0 ? m->wing.max_iter : 1) + 2;
-    /* One block: d F R dsave glift gM (6 nd) + T (nd^2) + rhs (4 nd) + hist + 10 station arrays. */
-    const size_t total = 6 * nd + nd * nd + 4 * nd + nh + 10 * ns;
+    /* One block: d F R dsave glift gM (6 nd) + T (band) + rhs (4 nd) + hist + 10 station arrays. */
+    const size_t total = 6 * nd + BAND_LD * nd + 4 * nd + nh + 10 * ns;
     s->d = calloc(total, sizeof(double));
     s->ipiv = calloc(nd, sizeof(lapack_int));
     s->sec = calloc(ns, sizeof *s->sec);
@@ -400,7 +430,7 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     s->dsave = p, p += nd;
     s->glift = p, p += nd;
     s->gM = p, p += nd;
-    s->T = p, p += nd * nd;
+    s->T = p, p += BAND_LD * nd;
     s->rhs = p, p += 4 * nd;
     s->hist = p, p += nh;
     s->alpha_n = p, p += ns;
@@ -485,7 +515,7 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
     double t0 = s->timing ? now_s() : 0.0, tsec = 0.0;
     memset(s->F, 0, (size_t)nd * sizeof(double));
     if (tangent) {
-        memcpy(s->T, m->Kmat, (size_t)nd * (size_t)nd * sizeof(double));
+        memcpy(s->T, m->Kband, (size_t)BAND_LD * (size_t)nd * sizeof(double));
         memset(s->glift, 0, (size_t)nd * sizeof(double));
         memset(s->gM, 0, (size_t)nd * sizeof(double));
     }
@@ -545,10 +575,9 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
         for (int j = 0; j < 6; j++) {
             if (gd[j] < 0)
                 continue;
-            double *col = s->T + (size_t)gd[j] * (size_t)nd;
             for (int i = 0; i < 6; i++)
                 if (gd[i] >= 0)
-                    col[gd[i]] -= (dN * fq[i] + dt * ft[i]) * b[j];
+                    s->T[band(gd[i], gd[j])] -= (dN * fq[i] + dt * ft[i]) * b[j];
             /* d(N cphi)/du_j */
             const double dFz = dN * b[j] * cphi + N * dcphi * dwp[j];
             s->glift[gd[j]] += dFz * le;
@@ -562,18 +591,19 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
     }
 }
 
-/* LU of s->T in place; returns the sign of det T (0 if singular). */
+/* Band LU of s->T in place; returns the sign of det T = prod U_ii * (-1)^(row swaps)
+ * (0 if singular). */
 static int factor_tangent(saw_aero_solver *s)
 {
     double t0 = s->timing ? now_s() : 0.0;
     const int nd = s->ndof;
-    lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, nd, nd, s->T, nd, s->ipiv);
+    lapack_int info = LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, nd, nd, BAND_KL, BAND_KU, s->T, BAND_LD, s->ipiv);
     int sign = 1;
     if (info != 0) {
         sign = 0;
     } else {
         for (int i = 0; i < nd; i++) {
-            if (s->T[i + (size_t)i * nd] < 0)
+            if (s->T[band(i, i)] < 0)
                 sign = -sign;
             if (s->ipiv[i] != i + 1)
                 sign = -sign;
@@ -589,7 +619,8 @@ static int factor_tangent(saw_aero_solver *s)
 static void lu_solve(saw_aero_solver *s, double *b, int nrhs)
 {
     double t0 = s->timing ? now_s() : 0.0;
-    LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', s->ndof, nrhs, s->T, s->ndof, s->ipiv, b, s->ndof);
+    LAPACKE_dgbtrs_work(LAPACK_COL_MAJOR, 'N', s->ndof, BAND_KL, BAND_KU, nrhs, s->T, BAND_LD, s->ipiv, b,
+                   s->ndof);
     if (s->timing)
         s->tm.factor_s += now_s() - t0;
 }
