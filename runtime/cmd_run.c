@@ -1,12 +1,340 @@
-/* cmd_run.c -- saw-sim run (under construction). */
+/*
+ * cmd_run.c -- saw-sim run: one closed-loop roll simulation of a scenario on a table (or on
+ * direct solves, or on eq. (7)'s constant derivatives); writes the time series as CSV
+ * (atomically) and prints a summary (text or JSON).
+ */
+#include <getopt.h>
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "cmd.h"
+#include "saw/cli.h"
+#include "saw/config.h"
+#include "saw/direct.h"
+#include "saw/scenario.h"
+#include "saw/sim.h"
+#include "saw/table.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: saw-sim run --tables T.h5 --scenario S.ini [options] -o FILE.csv\n"
+            "\n"
+            "Closed-loop roll simulation (paper eqs. (4)-(9), Fig. 7) of scenario S with fixed-\n"
+            "step RK4: speed schedule, reference roll rate, gusts, PID + control strategy,\n"
+            "actuators. Writes the time series as CSV and prints a summary: RMS and max\n"
+            "tracking error, settling time after each reference step, time saturated,\n"
+            "clamped lookups, the TE reversal speed and the windows without TE authority.\n"
+            "\n"
+            "  -t, --tables T       table file (HDF5) from saw-gen sweep      (required unless\n"
+            "                       --aero linear or direct)\n"
+            "  -s, --scenario S     scenario INI (docs/scenario.md)            (required)\n"
+            "      --strategy NAME  te | le | te-reversal | allocate   [default: the scenario's]\n"
+            "      --aero MODE      table | direct | linear            [default: the scenario's]\n"
+            "  -c, --config F       wing config: refuse a stale table; needed by --aero direct\n"
+            "      --seed K         turbulence seed (integer)          [default: the scenario's]\n"
+            "      --run I          run index of the turbulence stream [default 0]\n"
+            "  -o, --output FILE    CSV time series (one row every sim.record_every steps)\n"
+            "                       columns: t_s, V_m_s, q_Pa, alpha_deg, p_ref_deg_s, p_deg_s,\n"
+            "                       phi_deg, cmd/deflection of each surface [deg], L_Nm,\n"
+            "                       u_g_m_s, w_g_m_s, p_g_deg_s, te_reversed, B_te/B_le [1/s^2]\n"
+            "      --json           summary as one JSON object on stdout\n"
+            "  -h, --help           this help\n"
+            "\n"
+            "Exit status: 0 ok, 1 the simulation failed (refused lookup, solver), 2 bad usage\n"
+            "or input.\n");
+}
+
+static void json_num(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, "%.9g", v);
+    else
+        fputs("null", f);
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; s && *s; s++) {
+        if (*s == '"' || *s == '\\')
+            fprintf(f, "\\%c", *s);
+        else if ((unsigned char)*s < 0x20)
+            fprintf(f, "\\u%04x", *s);
+        else
+            fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+static void summary_json(FILE *f, const saw_scenario *sc, const saw_sim *sim,
+                         const saw_sim_metrics *m, double wall_s, size_t rows)
+{
+    fprintf(f, "{\"scenario\":");
+    json_str(f, sc->path);
+    fprintf(f, ",\"strategy\":\"%s\",\"aero\":\"%s\",\"steps\":%ld,\"rows\":%zu,\"wall_s\":",
+            saw_scenario_strategy_name(saw_sim_strategy(sim)),
+            saw_scenario_aero_name(saw_sim_aero_mode(sim)), m->steps, rows);
+    json_num(f, wall_s);
+    fprintf(f, ",\"rms_err_deg_s\":");
+    json_num(f, m->rms_err_deg_s);
+    fprintf(f, ",\"max_err_deg_s\":");
+    json_num(f, m->max_err_deg_s);
+    fprintf(f, ",\"max_err_settled_deg_s\":");
+    json_num(f, m->max_err_settled_deg_s);
+    fprintf(f, ",\"settle_worst_s\":");
+    json_num(f, m->settle_worst_s);
+    fprintf(f, ",\"windows_tracked\":%d,\"windows\":%d,\"saturated_s\":", m->n_tracked,
+            m->n_windows);
+    json_num(f, m->saturated_s);
+    fprintf(f, ",\"max_tef_deg\":");
+    json_num(f, m->max_tef_deg);
+    fprintf(f, ",\"max_lef_deg\":");
+    json_num(f, m->max_lef_deg);
+    fprintf(f, ",\"v_te_reversal_m_s\":");
+    json_num(f, m->v_rev_m_s);
+    fprintf(f, ",\"diverged\":%s,\"lookups\":%llu,\"clamped\":{\"tef\":%llu,\"lef\":%llu,"
+               "\"alpha\":%llu,\"speed\":%llu},\"bad_cells\":%llu,\"step_windows\":[",
+            m->diverged ? "true" : "false", (unsigned long long)m->lookups,
+            (unsigned long long)m->clamped[0], (unsigned long long)m->clamped[1],
+            (unsigned long long)m->clamped[2], (unsigned long long)m->clamped[3],
+            (unsigned long long)m->bad_cells);
+    for (int i = 0; i < m->n_windows; i++) {
+        const saw_sim_window *w = &m->win[i];
+        fprintf(f, "%s{\"t0_s\":", i ? "," : "");
+        json_num(f, w->t0_s);
+        fprintf(f, ",\"t1_s\":");
+        json_num(f, w->t1_s);
+        fprintf(f, ",\"jump_deg_s\":");
+        json_num(f, w->jump_deg_s);
+        fprintf(f, ",\"settle_s\":");
+        json_num(f, w->settle_s);
+        fprintf(f, ",\"max_err_after_deg_s\":");
+        json_num(f, w->max_err_after_deg_s);
+        fprintf(f, ",\"v_min_m_s\":");
+        json_num(f, w->v_min_m_s);
+        fprintf(f, ",\"v_max_m_s\":");
+        json_num(f, w->v_max_m_s);
+        fprintf(f, ",\"rev_margin\":");
+        json_num(f, w->rev_margin);
+        fprintf(f, ",\"te_authority\":%s,\"tracked\":%s}", w->te_authority ? "true" : "false",
+                w->tracked ? "true" : "false");
+    }
+    fprintf(f, "]}\n");
+}
+
+static void summary_text(FILE *f, const saw_scenario *sc, const saw_sim *sim,
+                         const saw_sim_metrics *m, double wall_s, const char *csv)
+{
+    fprintf(f, "%s: strategy %s, aero %s, %ld steps in %.3f s -> %s\n", sc->path,
+            saw_scenario_strategy_name(saw_sim_strategy(sim)),
+            saw_scenario_aero_name(saw_sim_aero_mode(sim)), m->steps, wall_s, csv);
+    if (isnan(m->v_rev_m_s))
+        fprintf(f, "TE reversal speed (trim curve): none in the scenario's speed range\n");
+    else
+        fprintf(f, "TE reversal speed (trim curve): %.2f m/s\n", m->v_rev_m_s);
+    fprintf(f, "tracking error: RMS %.4f deg/s, max %.4f deg/s, max after settling %.4f deg/s\n",
+            m->rms_err_deg_s, m->max_err_deg_s, m->max_err_settled_deg_s);
+    fprintf(f, "windows tracked (|e| within %.0f%% of the step by %.3g s): %d of %d; worst "
+               "settling %s",
+            100 * sc->req_band, sc->req_settle_s, m->n_tracked, m->n_windows,
+            isinf(m->settle_worst_s) ? "never" : "");
+    if (!isinf(m->settle_worst_s))
+        fprintf(f, "%.3f s", m->settle_worst_s);
+    fprintf(f, "\n  t0_s    t1_s  step_deg_s  settle_s  V_m_s          TE authority\n");
+    for (int i = 0; i < m->n_windows; i++) {
+        const saw_sim_window *w = &m->win[i];
+        char st[32];
+        if (isinf(w->settle_s))
+            snprintf(st, sizeof st, "never");
+        else
+            snprintf(st, sizeof st, "%.3f", w->settle_s);
+        fprintf(f, "  %6.2f  %6.2f  %+9.3f  %8s  %5.1f..%-5.1f  %s\n", w->t0_s, w->t1_s,
+                w->jump_deg_s, st, w->v_min_m_s, w->v_max_m_s,
+                w->te_authority ? "yes" : "NO (within the margin of V_rev)");
+    }
+    fprintf(f, "time saturated %.3f s; max |TE| %.3f deg, max |LE| %.3f deg%s\n", m->saturated_s,
+            m->max_tef_deg, m->max_lef_deg, m->diverged ? "; DIVERGED (|p| > 10 rad/s)" : "");
+    fprintf(f, "lookups %llu, clamped: tef %llu, lef %llu, alpha %llu, speed %llu; bad cells %llu\n",
+            (unsigned long long)m->lookups, (unsigned long long)m->clamped[0],
+            (unsigned long long)m->clamped[1], (unsigned long long)m->clamped[2],
+            (unsigned long long)m->clamped[3], (unsigned long long)m->bad_cells);
+}
+
+static int write_csv(const char *path, const saw_sim_trace *tr, saw_error *err)
+{
+    saw_cli_out o;
+    int rc = saw_cli_out_open(&o, path, err);
+    if (rc)
+        return rc;
+    for (int c = 0; c < SAW_SIM_NCOL; c++)
+        fprintf(o.fp, "%s%s", c ? "," : "", saw_sim_column_names[c]);
+    fputc('\n', o.fp);
+    for (size_t i = 0; i < tr->n_rows; i++) {
+        const double *r = tr->rows + i * SAW_SIM_NCOL;
+        for (int c = 0; c < SAW_SIM_NCOL; c++)
+            fprintf(o.fp, "%s%.10g", c ? "," : "", r[c]);
+        fputc('\n', o.fp);
+    }
+    return saw_cli_out_commit(&o, err);
+}
 
 int saw_sim_cmd_run(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "saw-sim run: not built yet\n");
-    return 2;
+    static const struct option longopts[] = {
+        {"tables", required_argument, NULL, 't'}, {"scenario", required_argument, NULL, 's'},
+        {"strategy", required_argument, NULL, 'S'}, {"aero", required_argument, NULL, 'A'},
+        {"config", required_argument, NULL, 'c'}, {"seed", required_argument, NULL, 'K'},
+        {"run", required_argument, NULL, 'R'},    {"output", required_argument, NULL, 'o'},
+        {"json", no_argument, NULL, 'j'},         {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    const char *tpath = NULL, *spath = NULL, *cpath = NULL, *out = NULL;
+    int strategy = -1, mode = -1, json = 0, seed = -1, runi = 0;
+    saw_error err = {0};
+    optind = 1;
+    opterr = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, "t:s:c:o:h", longopts, NULL)) != -1) {
+        switch (c) {
+        case 't': tpath = optarg; break;
+        case 's': spath = optarg; break;
+        case 'c': cpath = optarg; break;
+        case 'o': out = optarg; break;
+        case 'j': json = 1; break;
+        case 'h': usage(stdout); return 0;
+        case 'S':
+            if ((strategy = saw_scenario_strategy_parse(optarg)) < 0) {
+                fprintf(stderr, "saw-sim run: --strategy: must be te, le, te-reversal or "
+                                "allocate, got '%s'\n", optarg);
+                return 2;
+            }
+            break;
+        case 'A':
+            if ((mode = saw_scenario_aero_parse(optarg)) < 0) {
+                fprintf(stderr, "saw-sim run: --aero: must be table, direct or linear, got "
+                                "'%s'\n", optarg);
+                return 2;
+            }
+            break;
+        case 'K':
+        case 'R': {
+            int v;
+            if (saw_cli_int(c == 'K' ? "--seed" : "--run", optarg, &v, &err) || v < 0) {
+                fprintf(stderr, "saw-sim run: %s\n",
+                        err.msg[0] ? err.msg : "--seed/--run: must be >= 0");
+                return 2;
+            }
+            if (c == 'K')
+                seed = v;
+            else
+                runi = v;
+            break;
+        }
+        default:
+            fprintf(stderr, "saw-sim run: unknown or incomplete option '%s' (try --help)\n",
+                    argv[optind - 1]);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "saw-sim run: unexpected argument '%s' (try --help)\n", argv[optind]);
+        return 2;
+    }
+    if (!spath || !out) {
+        fprintf(stderr, "saw-sim run: %s is required (try --help)\n",
+                !spath ? "--scenario" : "-o FILE.csv");
+        return 2;
+    }
+
+    int status = 2;
+    saw_scenario sc;
+    saw_wing wing;
+    int have_wing = 0;
+    saw_table *tab = NULL;
+    saw_direct *direct = NULL;
+    saw_sim *sim = NULL;
+    double *rows = NULL;
+    memset(&wing, 0, sizeof wing);
+    if (saw_scenario_load(&sc, spath, &err))
+        goto done_noscn;
+    if (mode < 0)
+        mode = sc.aero;
+    char hash[65];
+    if (cpath) {
+        if (saw_config_load(&wing, cpath, &err))
+            goto done;
+        have_wing = 1;
+        if (saw_config_hash(&wing, hash, &err))
+            goto done;
+    }
+    if (mode == SAW_AEROMODE_TABLE && !tpath) {
+        saw_error_set(&err, SAW_E_INVAL, "--tables: required with --aero table");
+        goto done;
+    }
+    if (mode == SAW_AEROMODE_DIRECT && !have_wing) {
+        saw_error_set(&err, SAW_E_INVAL, "--config: required with --aero direct");
+        goto done;
+    }
+    if (tpath) {
+        saw_table_load_options lo = {have_wing ? hash : NULL};
+        if (saw_table_load(&tab, tpath, &lo, &err))
+            goto done;
+    }
+    saw_sim_aero da;
+    saw_sim_options so;
+    saw_sim_options_default(&so);
+    so.table = tab;
+    so.strategy = strategy;
+    so.aero_mode = mode;
+    if (mode == SAW_AEROMODE_DIRECT) {
+        if (saw_direct_create(&direct, &wing, &da, &err)) {
+            status = 1;
+            goto done;
+        }
+        so.aero = &da;
+    }
+    if (saw_sim_create(&sim, &sc, &so, &err)) {
+        status = err.code == SAW_E_INVAL ? 2 : 1;
+        goto done;
+    }
+    size_t nr = saw_sim_trace_rows(&sc);
+    rows = malloc(nr * SAW_SIM_NCOL * sizeof(double));
+    if (!rows) {
+        saw_error_set(&err, SAW_E_NOMEM, "out of memory for %zu trace rows", nr);
+        status = 1;
+        goto done;
+    }
+    saw_sim_trace tr = {rows, nr, 0, 0};
+    saw_sim_metrics m;
+    double t0 = saw_cli_now();
+    int rc = saw_sim_run(sim, seed >= 0 ? (uint64_t)seed : sc.seed, (uint64_t)runi, NULL, &tr,
+                         &m, &err);
+    double wall = saw_cli_now() - t0;
+    if (rc) {
+        status = 1;
+        goto done;
+    }
+    if (write_csv(out, &tr, &err)) {
+        status = 1;
+        goto done;
+    }
+    if (json)
+        summary_json(stdout, &sc, sim, &m, wall, tr.n_rows);
+    else
+        summary_text(stdout, &sc, sim, &m, wall, out);
+    status = 0;
+done:
+    saw_scenario_free(&sc);
+done_noscn:
+    if (status)
+        fprintf(stderr, "saw-sim run: %s\n", err.msg);
+    free(rows);
+    saw_sim_free(sim);
+    saw_direct_free(direct);
+    saw_table_free(tab);
+    if (have_wing)
+        saw_config_free(&wing);
+    return status;
 }
