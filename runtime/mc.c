@@ -133,7 +133,9 @@ void saw_mc_stats(const double *x, long n, double *tmp, double stat[SAW_MC_NSTAT
     for (long i = 0; i < n; i++)
         ss += (x[i] - mean) * (x[i] - mean);
     stat[SAW_MC_MEAN] = mean;
-    stat[SAW_MC_STD] = n > 1 ? sqrt(ss / (double)(n - 1)) : 0.0;
+    /* An infinite value (a step that never settled) makes the spread unbounded: std = inf
+     * rather than the NaN of inf - inf. */
+    stat[SAW_MC_STD] = isnan(mean) ? NAN : isinf(mean) ? INFINITY : n > 1 ? sqrt(ss / (double)(n - 1)) : 0.0;
     memcpy(tmp, x, (size_t)n * sizeof *tmp);
     qsort(tmp, (size_t)n, sizeof *tmp, cmp_double);
     stat[SAW_MC_P50] = saw_mc_percentile(tmp, n, 0.50);

@@ -24,7 +24,8 @@
  * Statistics: mean; sample standard deviation (n - 1; 0 for one run); percentiles by
  * linear interpolation between order statistics at rank q (n - 1) (Hyndman & Fan type 7,
  * numpy's default); worst_run = index of the largest value (first one on ties; every
- * metric is "larger is worse"). Infinite values (a window that never settles) sort last.
+ * metric is "larger is worse"). Infinite values (a window that never settles) sort last
+ * and make mean and std infinite; NaN sorts after them.
  */
 #ifndef SAW_MC_H
 #define SAW_MC_H

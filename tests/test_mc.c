@@ -1,0 +1,460 @@
+/*
+ * test_mc.c -- Monte Carlo runs (runtime/mc.c, saw-sim mc): statistics definitions
+ * (type-7 percentiles, sample std, worst run, infinities), log-normal dispersions,
+ * thread-count independence (1 vs 2 threads: identical arrays and byte-identical files,
+ * in process and through the program), statistics recomputed from the per-run metrics of
+ * the file, a run equal to the same (seed, index) run of a lone sim, the p(t) envelope,
+ * bad input. The scenario uses the linear aero provider (eq. (7)), so no table is needed.
+ */
+#include <criterion/criterion.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "saw/mc.h"
+#include "saw/scenario.h"
+#include "saw/sim.h"
+
+static const char *const SCENARIO =
+    "[sim]\n"
+    "dt_s = 0.002\n"
+    "aero = linear\n"
+    "strategy = te\n"
+    "duration_s = 6\n"
+    "[aircraft]\n"
+    "mass_kg = 12\n"
+    "Ixx_kgm2 = 1.5\n"
+    "rho_kg_m3 = 1.225\n"
+    "[trim]\n"
+    "mode = fixed\n"
+    "[speed]\n"
+    "initial_m_s = 50\n"
+    "[segment.1]\n"
+    "kind = ramp\n"
+    "speed_m_s = 60\n"
+    "duration_s = 6\n"
+    "[reference.1]\n"
+    "kind = square\n"
+    "t_s = 1\n"
+    "duration_s = 4\n"
+    "amplitude_deg_s = 2\n"
+    "period_s = 4\n"
+    "[turbulence]\n"
+    "intensity = light\n"
+    "height_m = 100\n"
+    "span_m = 3\n"
+    "[linear]\n"
+    "L_p_per_s = -8\n"
+    "L_dte_per_s2 = 400\n"
+    "L_dle_per_s2 = 100\n";
+
+static void load_scenario(saw_scenario *sc, const char *text)
+{
+    saw_error err;
+    cr_assert_eq(saw_scenario_parse(sc, text, "mc-test.ini", &err), SAW_OK, "%s", err.msg);
+}
+
+static saw_mc_result *run_mc(const saw_scenario *sc, long runs, int threads, const double cv[4])
+{
+    saw_sim_options so;
+    saw_sim_options_default(&so);
+    saw_mc_options mo;
+    saw_mc_options_default(&mo);
+    mo.runs = runs;
+    mo.seed = 99;
+    mo.threads = threads;
+    mo.envelope_max = 120;
+    if (cv)
+        memcpy(mo.cv, cv, sizeof mo.cv);
+    saw_mc_result *r = NULL;
+    saw_error err;
+    cr_assert_eq(saw_mc_run(sc, &so, &mo, &r, &err), SAW_OK, "%s", err.msg);
+    return r;
+}
+
+static void write_file(const saw_mc_result *r, const saw_scenario *sc, const char *path)
+{
+    saw_mc_meta meta;
+    memset(&meta, 0, sizeof meta);
+    meta.scenario_path = "mc-test.ini";
+    meta.scenario_text = sc->text;
+    meta.strategy = "te";
+    meta.aero = "linear";
+    meta.seed = 99;
+    meta.w20_m_s = sc->w20_m_s;
+    meta.dt_s = sc->dt_s;
+    saw_error err;
+    cr_assert_eq(saw_mc_write_h5(r, &meta, path, &err), SAW_OK, "%s", err.msg);
+}
+
+static int files_equal(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    cr_assert(fa && fb, "open %s %s", a, b);
+    int same = 1, ca, cb;
+    do {
+        ca = fgetc(fa);
+        cb = fgetc(fb);
+        if (ca != cb)
+            same = 0;
+    } while (same && ca != EOF);
+    fclose(fa);
+    fclose(fb);
+    return same;
+}
+
+static void tmp_path(char *buf, size_t n, const char *tag)
+{
+    snprintf(buf, n, "/tmp/saw_test_mc_%ld_%s.h5", (long)getpid(), tag);
+}
+
+/* ------------------------------------------------------------------- statistics */
+
+Test(mc, stats_type7_percentiles_sample_std_worst_run)
+{
+    /* numpy: np.percentile([4, 1, 3, 2], [50, 90, 99]) = 2.5, 3.7, 3.97; std(ddof=1) =
+     * sqrt(5/3). */
+    double x[] = {4, 1, 3, 2}, tmp[4], st[SAW_MC_NSTAT];
+    long w;
+    saw_mc_stats(x, 4, tmp, st, &w);
+    cr_expect_float_eq(st[SAW_MC_MEAN], 2.5, 1e-15);
+    cr_expect_float_eq(st[SAW_MC_STD], sqrt(5.0 / 3.0), 1e-15);
+    cr_expect_float_eq(st[SAW_MC_P50], 2.5, 1e-15);
+    cr_expect_float_eq(st[SAW_MC_P90], 3.7, 1e-14);
+    cr_expect_float_eq(st[SAW_MC_P99], 3.97, 1e-14);
+    cr_expect_eq(w, 0);
+    cr_expect_eq(x[0], 4.0, "input untouched");
+
+    double ties[] = {1, 5, 5, 2};
+    saw_mc_stats(ties, 4, tmp, st, &w);
+    cr_expect_eq(w, 1, "first of equal worst values");
+
+    double one[] = {7};
+    saw_mc_stats(one, 1, tmp, st, &w);
+    cr_expect_eq(st[SAW_MC_STD], 0.0);
+    cr_expect_eq(st[SAW_MC_P99], 7.0);
+
+    /* A step that never settles: inf sorts last, percentiles below it stay finite. */
+    double inf3[] = {1, INFINITY, 2};
+    saw_mc_stats(inf3, 3, tmp, st, &w);
+    cr_expect_eq(w, 1);
+    cr_expect(isinf(st[SAW_MC_MEAN]) && isinf(st[SAW_MC_STD]));
+    cr_expect_eq(st[SAW_MC_P50], 2.0);
+    cr_expect(isinf(st[SAW_MC_P90]));
+    double sorted[] = {0, 10};
+    cr_expect_float_eq(saw_mc_percentile(sorted, 2, 0.25), 2.5, 1e-15);
+    cr_expect_eq(saw_mc_percentile(sorted, 2, 1.0), 10.0);
+    cr_expect_eq(saw_mc_percentile(sorted, 2, 0.0), 0.0);
+
+    saw_mc_stats(x, 0, tmp, st, &w);
+    cr_expect(isnan(st[SAW_MC_MEAN]) && w == -1);
+}
+
+Test(mc, lognormal_dispersions_have_mean_one_and_the_given_cv)
+{
+    double cv[4] = {0.2, 0.05, 0.1, 0.0};
+    long n = 40000;
+    double s[4] = {0}, s2[4] = {0};
+    for (long i = 0; i < n; i++) {
+        saw_sim_dispersion d;
+        saw_mc_dispersion_draw(cv, 7, (uint64_t)i, &d);
+        double f[4] = {d.act_tau_scale, d.ixx_scale, d.ctrl_scale, d.damp_scale};
+        for (int k = 0; k < 4; k++) {
+            cr_assert(f[k] > 0.0);
+            s[k] += f[k];
+            s2[k] += f[k] * f[k];
+        }
+    }
+    for (int k = 0; k < 3; k++) {
+        double mean = s[k] / n, sd = sqrt(s2[k] / n - mean * mean);
+        cr_expect(fabs(mean - 1.0) < 4.0 * cv[k] / sqrt((double)n), "k %d mean %.5f", k, mean);
+        cr_expect_float_eq(sd / cv[k], 1.0, 0.03, "k %d sd %.5f", k, sd);
+    }
+    cr_expect_eq(s[3], (double)n, "cv = 0 gives exactly 1");
+    saw_sim_dispersion a, b, c;
+    saw_mc_dispersion_draw(cv, 7, 3, &a);
+    saw_mc_dispersion_draw(cv, 7, 3, &b);
+    saw_mc_dispersion_draw(cv, 7, 4, &c);
+    cr_expect(memcmp(&a, &b, sizeof a) == 0);
+    cr_expect(a.act_tau_scale != c.act_tau_scale);
+}
+
+/* ------------------------------------------------------------ thread independence */
+
+static void expect_same_results(const saw_mc_result *a, const saw_mc_result *b)
+{
+    long n = a->runs;
+    cr_assert_eq(n, b->runs);
+    cr_expect(memcmp(a->metric, b->metric, (size_t)n * SAW_MC_NMETRIC * sizeof(double)) == 0);
+    cr_expect(memcmp(a->disp, b->disp, (size_t)n * SAW_MC_NDISP * sizeof(double)) == 0);
+    cr_expect(memcmp(a->status, b->status, (size_t)n * sizeof(int32_t)) == 0);
+    cr_expect(memcmp(a->stat, b->stat, sizeof a->stat) == 0);
+    cr_expect(memcmp(a->worst, b->worst, sizeof a->worst) == 0);
+    cr_assert_eq(a->n_env, b->n_env);
+    for (int k = 0; k < SAW_MC_NENV; k++)
+        cr_expect(memcmp(a->env[k], b->env[k], (size_t)a->n_env * sizeof(double)) == 0, "env %d", k);
+}
+
+Test(mc, one_and_two_threads_give_identical_results_and_files)
+{
+    saw_scenario sc;
+    load_scenario(&sc, SCENARIO);
+    double cv[4] = {0.2, 0.1, 0.1, 0.1};
+    saw_mc_result *r1 = run_mc(&sc, 24, 1, cv), *r2 = run_mc(&sc, 24, 2, cv);
+    cr_expect_eq(r1->threads, 1);
+    cr_expect_eq(r2->threads, 2);
+    cr_expect_eq(r1->n_ok, 24);
+    expect_same_results(r1, r2);
+    char p1[128], p2[128];
+    tmp_path(p1, sizeof p1, "t1");
+    tmp_path(p2, sizeof p2, "t2");
+    write_file(r1, &sc, p1);
+    write_file(r2, &sc, p2);
+    cr_expect(files_equal(p1, p2), "HDF5 files differ between 1 and 2 threads");
+    remove(p1);
+    remove(p2);
+    saw_mc_result_free(r1);
+    saw_mc_result_free(r2);
+    saw_scenario_free(&sc);
+}
+
+Test(mc, each_run_equals_a_lone_sim_run_of_the_same_seed_and_index)
+{
+    /* Runs depend only on (seed, index): run 5 of the Monte Carlo is the sim's run 5. */
+    saw_scenario sc;
+    load_scenario(&sc, SCENARIO);
+    double cv[4] = {0.2, 0.1, 0.0, 0.0};
+    saw_mc_result *r = run_mc(&sc, 8, 2, cv);
+    saw_sim_options so;
+    saw_sim_options_default(&so);
+    saw_sim *sim;
+    saw_error err;
+    cr_assert_eq(saw_sim_create(&sim, &sc, &so, &err), SAW_OK, "%s", err.msg);
+    saw_sim_dispersion d;
+    saw_mc_dispersion_draw(cv, 99, 5, &d);
+    saw_sim_metrics m;
+    cr_assert_eq(saw_sim_run(sim, 99, 5, &d, NULL, &m, &err), SAW_OK, "%s", err.msg);
+    cr_expect_eq(r->metric[SAW_MC_RMS_ERR * 8 + 5], m.rms_err_deg_s);
+    cr_expect_eq(r->metric[SAW_MC_MAX_P * 8 + 5], m.max_p_deg_s);
+    cr_expect_eq(r->disp[SAW_MC_D_ACT_TAU * 8 + 5], d.act_tau_scale);
+    /* Turbulence makes runs differ. */
+    cr_expect(r->stat[SAW_MC_RMS_ERR][SAW_MC_STD] > 0.0);
+    saw_sim_free(sim);
+    saw_mc_result_free(r);
+    saw_scenario_free(&sc);
+}
+
+Test(mc, without_turbulence_or_dispersion_all_runs_are_equal)
+{
+    saw_scenario sc;
+    load_scenario(&sc, SCENARIO);
+    sc.w20_m_s = 0.0;
+    saw_mc_result *r = run_mc(&sc, 4, 2, NULL);
+    for (int k = 0; k < SAW_MC_NMETRIC; k++) {
+        cr_expect_eq(r->stat[k][SAW_MC_STD], 0.0, "metric %d", k);
+        cr_expect_eq(r->worst[k], 0, "metric %d: ties -> first run", k);
+    }
+    saw_mc_result_free(r);
+    saw_scenario_free(&sc);
+}
+
+/* --------------------------------------------------- statistics from the file */
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Independent type-7 percentile: value at rank q (n - 1), linear between neighbours. */
+static double pct(const double *s, long n, double q)
+{
+    double h = q * (n - 1);
+    long i = (long)h;
+    if (i + 1 >= n)
+        return s[n - 1];
+    return s[i] + (h - i) * (s[i + 1] - s[i]);
+}
+
+Test(mc, statistics_in_the_file_recomputed_from_per_run_metrics)
+{
+    saw_scenario sc;
+    load_scenario(&sc, SCENARIO);
+    double cv[4] = {0.2, 0.1, 0.1, 0.1};
+    long n = 17;
+    saw_mc_result *r = run_mc(&sc, n, 2, cv);
+    char path[128];
+    tmp_path(path, sizeof path, "stats");
+    write_file(r, &sc, path);
+
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    cr_assert(f >= 0);
+    const saw_mc_info *mi = saw_mc_metric_info();
+    double *x = malloc(n * sizeof *x), *s = malloc(n * sizeof *s);
+    for (int k = 0; k < SAW_MC_NMETRIC; k++) {
+        char name[128];
+        snprintf(name, sizeof name, "/metrics/%s", mi[k].name);
+        cr_assert(H5LTread_dataset_double(f, name, x) >= 0, "%s", name);
+        double st[6];
+        snprintf(name, sizeof name, "/stats/%s", mi[k].name);
+        cr_assert(H5LTread_dataset_double(f, name, st) >= 0, "%s", name);
+        if (!isfinite(st[0]))
+            continue; /* settle_worst_s may be inf: covered by the unit test above */
+        double sum = 0, ss = 0;
+        long w = 0;
+        for (long i = 0; i < n; i++) {
+            sum += x[i];
+            if (x[i] > x[w])
+                w = i;
+        }
+        double mean = sum / n;
+        for (long i = 0; i < n; i++)
+            ss += (x[i] - mean) * (x[i] - mean);
+        memcpy(s, x, n * sizeof *s);
+        qsort(s, n, sizeof *s, cmp_d);
+        double tol = 1e-12 * (fabs(mean) + s[n - 1] - s[0]) + 1e-300;
+        cr_expect_float_eq(st[0], mean, tol, "%s mean", mi[k].name);
+        cr_expect_float_eq(st[1], sqrt(ss / (n - 1)), tol + 1e-12 * st[1], "%s std", mi[k].name);
+        cr_expect_float_eq(st[2], pct(s, n, 0.5), tol, "%s p50", mi[k].name);
+        cr_expect_float_eq(st[3], pct(s, n, 0.9), tol, "%s p90", mi[k].name);
+        cr_expect_float_eq(st[4], pct(s, n, 0.99), tol, "%s p99", mi[k].name);
+        cr_expect_eq((long)st[5], w, "%s worst", mi[k].name);
+    }
+    /* the envelope brackets every run and is ordered */
+    int ne = r->n_env;
+    cr_assert(ne > 10 && ne <= 120, "n_env %d", ne);
+    double *e[SAW_MC_NENV];
+    for (int k = 0; k < SAW_MC_NENV; k++) {
+        e[k] = malloc(ne * sizeof(double));
+        char name[128];
+        snprintf(name, sizeof name, "/envelope/%s", saw_mc_env_names[k]);
+        cr_assert(H5LTread_dataset_double(f, name, e[k]) >= 0, "%s", name);
+    }
+    for (int j = 0; j < ne; j++) {
+        cr_expect(e[SAW_MC_ENV_MIN][j] <= e[SAW_MC_ENV_P05][j] &&
+                  e[SAW_MC_ENV_P05][j] <= e[SAW_MC_ENV_P50][j] &&
+                  e[SAW_MC_ENV_P50][j] <= e[SAW_MC_ENV_P95][j] &&
+                  e[SAW_MC_ENV_P95][j] <= e[SAW_MC_ENV_MAX][j], "sample %d", j);
+        cr_expect(e[SAW_MC_ENV_MEAN][j] >= e[SAW_MC_ENV_MIN][j] &&
+                  e[SAW_MC_ENV_MEAN][j] <= e[SAW_MC_ENV_MAX][j]);
+        cr_expect(isfinite(e[SAW_MC_ENV_MIN][j]) && isfinite(e[SAW_MC_ENV_MAX][j]), "sample %d", j);
+    }
+    /* max |p| of each run bounds the envelope */
+    double maxp = -1;
+    cr_assert(H5LTread_dataset_double(f, "/metrics/max_p_deg_s", x) >= 0);
+    for (long i = 0; i < n; i++)
+        maxp = fmax(maxp, x[i]);
+    for (int j = 0; j < ne; j++)
+        cr_expect(fabs(e[SAW_MC_ENV_MAX][j]) <= maxp + 1e-9 && fabs(e[SAW_MC_ENV_MIN][j]) <= maxp + 1e-9);
+    for (int k = 0; k < SAW_MC_NENV; k++)
+        free(e[k]);
+    uint64_t seed = 0;
+    cr_expect(H5LTget_attribute(f, "/", "seed", H5T_NATIVE_UINT64, &seed) >= 0 && seed == 99);
+    char text[8192] = "";
+    cr_expect(H5LTget_attribute_string(f, "/", "scenario_text", text) >= 0 &&
+              strcmp(text, sc.text) == 0);
+    H5Fclose(f);
+    free(x);
+    free(s);
+    remove(path);
+    saw_mc_result_free(r);
+    saw_scenario_free(&sc);
+}
+
+/* --------------------------------------------------------------- the program */
+
+static const char *bin(void)
+{
+    const char *b = getenv("SAW_BIN");
+    cr_assert(b, "SAW_BIN must point at the directory holding saw-sim");
+    return b;
+}
+
+static int sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int sh(const char *fmt, ...)
+{
+    char cmd[4096];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(cmd, sizeof cmd, fmt, ap);
+    va_end(ap);
+    int rc = system(cmd);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+Test(mc, program_files_are_identical_on_1_and_2_threads)
+{
+    char scn[128], p1[128], p2[128];
+    snprintf(scn, sizeof scn, "/tmp/saw_test_mc_%ld.ini", (long)getpid());
+    tmp_path(p1, sizeof p1, "cli1");
+    tmp_path(p2, sizeof p2, "cli2");
+    FILE *f = fopen(scn, "w");
+    cr_assert(f);
+    fputs(SCENARIO, f);
+    fclose(f);
+    cr_assert_eq(sh("%s/saw-sim mc --scenario %s --runs 10 --seed 3 --threads 1 --cv-ixx 0.1 "
+                    "--turbulence moderate --quiet -o %s > /dev/null", bin(), scn, p1), 0);
+    cr_assert_eq(sh("%s/saw-sim mc --scenario %s --runs 10 --seed 3 --threads 2 --cv-ixx 0.1 "
+                    "--turbulence moderate --quiet -o %s --json > /dev/null", bin(), scn, p2), 0);
+    cr_expect(files_equal(p1, p2));
+    /* a different seed changes the file */
+    cr_assert_eq(sh("%s/saw-sim mc --scenario %s --runs 10 --seed 4 --threads 2 --cv-ixx 0.1 "
+                    "--turbulence moderate --quiet -o %s > /dev/null", bin(), scn, p2), 0);
+    cr_expect(!files_equal(p1, p2));
+    remove(p1);
+    remove(p2);
+
+    /* bad usage: exit 2, one line on stderr, no output file */
+    cr_expect_eq(sh("%s/saw-sim mc --scenario %s --runs 0 -o %s 2>/dev/null", bin(), scn, p1), 2);
+    cr_expect_eq(sh("%s/saw-sim mc --scenario %s --runs 5 --cv-ctrl 2 -o %s 2>/dev/null", bin(), scn, p1), 2);
+    cr_expect_eq(sh("%s/saw-sim mc --scenario %s --runs 5 --turbulence stormy -o %s 2>/dev/null", bin(), scn, p1), 2);
+    cr_expect_eq(sh("%s/saw-sim mc --runs 5 -o %s 2>/dev/null", bin(), p1), 2);
+    cr_expect_eq(sh("%s/saw-sim mc --scenario %s --runs 5 2>/dev/null", bin(), scn), 2);
+    cr_expect_eq(sh("%s/saw-sim mc --scenario %s --bogus -o %s 2>/dev/null", bin(), scn, p1), 2);
+    cr_expect_eq(sh("%s/saw-sim mc --scenario /nonexistent.ini -o %s 2>/dev/null", bin(), p1), 2);
+    cr_expect(access(p1, F_OK) != 0, "no output on bad usage");
+    cr_expect_eq(sh("%s/saw-sim mc --help > /dev/null", bin()), 0);
+    char err[128];
+    snprintf(err, sizeof err, "/tmp/saw_test_mc_%ld.err", (long)getpid());
+    sh("%s/saw-sim mc --scenario %s --runs x -o %s 2>%s", bin(), scn, p1, err);
+    f = fopen(err, "r");
+    cr_assert(f);
+    char line[512];
+    int lines = 0;
+    while (fgets(line, sizeof line, f))
+        lines++;
+    fclose(f);
+    cr_expect_eq(lines, 1, "one line on stderr");
+    remove(err);
+    remove(scn);
+}
+
+Test(mc, bad_options_are_refused)
+{
+    saw_scenario sc;
+    load_scenario(&sc, SCENARIO);
+    saw_sim_options so;
+    saw_sim_options_default(&so);
+    saw_mc_options mo;
+    saw_mc_options_default(&mo);
+    saw_mc_result *r = NULL;
+    saw_error err;
+    mo.runs = 0;
+    cr_expect_eq(saw_mc_run(&sc, &so, &mo, &r, &err), SAW_E_INVAL);
+    cr_expect(strstr(err.msg, "runs") != NULL, "%s", err.msg);
+    mo.runs = 2;
+    mo.cv[SAW_MC_D_IXX] = -0.1;
+    cr_expect_eq(saw_mc_run(&sc, &so, &mo, &r, &err), SAW_E_INVAL);
+    cr_expect(strstr(err.msg, "ixx_scale") != NULL, "%s", err.msg);
+    mo.cv[SAW_MC_D_IXX] = 0;
+    mo.threads = -1;
+    cr_expect_eq(saw_mc_run(&sc, &so, &mo, &r, &err), SAW_E_INVAL);
+    cr_expect(r == NULL);
+    saw_scenario_free(&sc);
+}
