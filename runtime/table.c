@@ -74,7 +74,18 @@ typedef struct attr {
     double num; /* numeric value (NaN for a string) */
 } attr;
 
+/* What the interpolation needs of one axis, packed together (one cache line per axis). */
+typedef struct axis_info {
+    const double *v; /* breakpoints (= the table's ax[a]) */
+    double lo, hi;   /* first and last breakpoint */
+    double inv_h;    /* 1 / step if uniform */
+    int n;           /* breakpoints */
+    int ncell;       /* cells: max(n - 1, 1) */
+    int uniform;     /* 1 if equally spaced (to 1e-9 of the step) */
+} axis_info;
+
 struct saw_table {
+    axis_info ai[SAW_TABLE_NAXES];   /* per-axis interpolation data */
     int n[SAW_TABLE_NAXES];          /* breakpoints per axis */
     double *ax[SAW_TABLE_NAXES];     /* breakpoints */
     int uniform[SAW_TABLE_NAXES];    /* 1 if equally spaced (to round-off) */
@@ -372,6 +383,8 @@ static int load_axes(loader *L)
         t->x0[a] = v[0];
         t->uniform[a] = detect_uniform(v, (int)n, &t->inv_h[a]);
         t->ncell[a] = n > 1 ? (int)n - 1 : 1;
+        t->ai[a] = (axis_info){v, v[0], v[n - 1], t->inv_h[a], (int)n, t->ncell[a],
+                               t->uniform[a]};
     }
     return SAW_OK;
 }
@@ -594,22 +607,19 @@ void saw_table_cursor_init(saw_table_cursor *c, int refuse)
     c->refuse = refuse ? 1 : 0;
 }
 
-/* Bracket x (already inside [v0, v_{n-1}]) on axis a: the cell i with v[i] <= x < v[i+1]
- * (the last cell for x = v_{n-1}). Uniform axes: O(1) from the step, then one correction for
+/* Bracket x (already inside [lo, hi]) on one axis: the cell i with v[i] <= x < v[i+1]
+ * (the last cell for x = hi). Uniform axes: O(1) from the step, then one correction for
  * round-off; others: the remembered cell, its neighbours, else bisection. */
-static inline int bracket(const saw_table *t, int a, double x, int last)
+static inline __attribute__((always_inline)) int bracket(const axis_info *ax, double x, int last)
 {
-    const double *v = t->ax[a];
-    int nc = t->ncell[a];
+    const double *v = ax->v;
+    const int nc = ax->ncell;
     int i;
-    if (t->n[a] < 2)
+    if (ax->n < 2)
         return 0;
-    if (t->uniform[a]) {
-        i = (int)((x - t->x0[a]) * t->inv_h[a]);
-        if (i > nc - 1)
-            i = nc - 1;
-        if (i < 0)
-            i = 0;
+    if (ax->uniform) {
+        i = (int)((x - ax->lo) * ax->inv_h);
+        i = i > nc - 1 ? nc - 1 : i;
         if (x < v[i] && i > 0)
             i--;
         else if (x >= v[i + 1] && i < nc - 1)
@@ -636,71 +646,123 @@ static inline int bracket(const saw_table *t, int a, double x, int last)
     return lo;
 }
 
-/* The 16-corner weighted sum over all outputs; the inner loop is one record. Compiled for
- * AVX-512 / AVX2+FMA where the CPU has them (ifunc dispatch), plain SSE2 otherwise. */
+/* The 16-corner weighted sum over all outputs. A record of 18 doubles is handled as three
+ * vectors of 8, 8 and 2 (GCC vector extensions: one zmm, two ymm or four xmm registers for
+ * the 8-wide ones, whatever the clone's ISA), and the corners are summed into four
+ * independent partial sums (corner mod 4) so the adds do not form one 16-long dependency
+ * chain; the partial sums are combined in a fixed order, so the result is deterministic.
+ * Compiled for AVX-512 / AVX2 where the CPU has them (ifunc dispatch of saw_table_interp,
+ * into which this is inlined), SSE2 otherwise. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 #define SAW_TABLE_CLONES __attribute__((target_clones("avx512f", "arch=haswell", "default")))
 #else
 #define SAW_TABLE_CLONES
 #endif
 
-SAW_TABLE_CLONES
-static void corner_sum(const double *restrict base, const long *restrict off,
-                       const double *restrict w, double *restrict out)
+_Static_assert(SAW_TABLE_NOUT == 18, "corner_sum handles records of 8 + 8 + 2 doubles");
+typedef double v8d __attribute__((vector_size(64)));
+typedef double v2d __attribute__((vector_size(16)));
+
+/* Macros, not functions: a v8d passed by value would change the ABI between clones. */
+#define LOAD_REC(r, x0, x1, x2)                                                               \
+    do {                                                                                      \
+        memcpy(&(x0), (r), sizeof(v8d));                                                      \
+        memcpy(&(x1), (r) + 8, sizeof(v8d));                                                  \
+        memcpy(&(x2), (r) + 16, sizeof(v2d));                                                 \
+    } while (0)
+
+static inline __attribute__((always_inline)) void corner_sum(const double *restrict base,
+                                                             const long *restrict off,
+                                                             const double *restrict w,
+                                                             double *restrict out)
 {
-    double acc[SAW_TABLE_NOUT];
-    const double *r0 = base + off[0];
-#pragma omp simd
-    for (int k = 0; k < SAW_TABLE_NOUT; k++)
-        acc[k] = w[0] * r0[k];
-    for (int c = 1; c < 16; c++) {
-        const double *r = base + off[c];
-        double wc = w[c];
-#pragma omp simd
-        for (int k = 0; k < SAW_TABLE_NOUT; k++)
-            acc[k] += wc * r[k];
+    v8d a0[4], a1[4];
+    v2d a2[4];
+    for (int j = 0; j < 4; j++) {
+        v8d x0, x1;
+        v2d x2;
+        LOAD_REC(base + off[j], x0, x1, x2);
+        a0[j] = w[j] * x0;
+        a1[j] = w[j] * x1;
+        a2[j] = w[j] * x2;
     }
-    for (int k = 0; k < SAW_TABLE_NOUT; k++)
-        out[k] = acc[k];
+    for (int c = 4; c < 16; c += 4) {
+#pragma GCC unroll 4
+        for (int j = 0; j < 4; j++) {
+            v8d x0, x1;
+            v2d x2;
+            LOAD_REC(base + off[c + j], x0, x1, x2);
+            a0[j] += w[c + j] * x0;
+            a1[j] += w[c + j] * x1;
+            a2[j] += w[c + j] * x2;
+        }
+    }
+    v8d s0 = (a0[0] + a0[1]) + (a0[2] + a0[3]);
+    v8d s1 = (a1[0] + a1[1]) + (a1[2] + a1[3]);
+    v2d s2 = (a2[0] + a2[1]) + (a2[2] + a2[3]);
+    memcpy(out, &s0, sizeof s0);
+    memcpy(out + 8, &s1, sizeof s1);
+    memcpy(out + 16, &s2, sizeof s2);
 }
 
+SAW_TABLE_CLONES
 int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
                      double out[SAW_TABLE_NOUT])
 {
     int flags = 0;
     int cell[SAW_TABLE_NAXES];
     double tt[SAW_TABLE_NAXES];
-    c->queries++;
-    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
-        const double *v = t->ax[a];
-        int n = t->n[a];
-        double xa = x[a];
-        if (!(xa >= v[0] && xa <= v[n - 1])) {
-            if (c->refuse || isnan(xa)) {
+    /* The range test for all axes first: the common in-range case takes one branch. */
+    int inside = 1;
+#pragma GCC unroll 4
+    for (int a = 0; a < SAW_TABLE_NAXES; a++)
+        inside &= x[a] >= t->ai[a].lo && x[a] <= t->ai[a].hi;
+    double xc[SAW_TABLE_NAXES] = {x[0], x[1], x[2], x[3]};
+    if (__builtin_expect(!inside, 0)) {
+        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+            const axis_info *ax = &t->ai[a];
+            if (xc[a] >= ax->lo && xc[a] <= ax->hi)
+                continue;
+            if (c->refuse || isnan(xc[a])) {
                 for (int k = 0; k < SAW_TABLE_NOUT; k++)
                     out[k] = NAN;
+                c->queries++;
                 return SAW_E_DOMAIN;
             }
-            xa = xa < v[0] ? v[0] : v[n - 1];
+        }
+        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+            const axis_info *ax = &t->ai[a];
+            if (xc[a] >= ax->lo && xc[a] <= ax->hi)
+                continue;
+            xc[a] = xc[a] < ax->lo ? ax->lo : ax->hi;
             flags |= SAW_TABLE_CLAMPED(a);
             c->clamped[a]++;
         }
-        int i = bracket(t, a, xa, c->cell[a]);
+    }
+#pragma GCC unroll 4
+    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+        const axis_info *ax = &t->ai[a];
+        const int i = bracket(ax, xc[a], c->cell[a]);
         cell[a] = i;
-        c->cell[a] = i;
         /* Division, not a stored reciprocal: t = 1 exactly at the upper node, so a query on
          * a node returns the node's values exactly. */
-        tt[a] = n > 1 ? (xa - v[i]) / (v[i + 1] - v[i]) : 0.0;
+        tt[a] = ax->n > 1 ? (xc[a] - ax->v[i]) / (ax->v[i + 1] - ax->v[i]) : 0.0;
     }
-    /* Weights: w[c] = prod over axes of (bit ? t : 1 - t); bit 3 tef ... bit 0 speed. */
-    double w1[2] = {1.0 - tt[0], tt[0]}, w2[2] = {1.0 - tt[1], tt[1]};
-    double w3[2] = {1.0 - tt[2], tt[2]}, w4[2] = {1.0 - tt[3], tt[3]};
+    /* Weights w[q] = prod over axes of (bit ? t : 1 - t), bit 3 tef .. bit 0 speed, as the
+     * product of a (tef, lef) factor and an (alpha, speed) factor. */
+    const double ut = 1.0 - tt[0], ul = 1.0 - tt[1], ua = 1.0 - tt[2], uv = 1.0 - tt[3];
+    const double hi[4] = {ut * ul, ut * tt[1], tt[0] * ul, tt[0] * tt[1]};
+    const double lo[4] = {ua * uv, ua * tt[3], tt[2] * uv, tt[2] * tt[3]};
     double w[16];
+#pragma GCC unroll 16
     for (int q = 0; q < 16; q++)
-        w[q] = (w1[(q >> 3) & 1] * w2[(q >> 2) & 1]) * (w3[(q >> 1) & 1] * w4[q & 1]);
+        w[q] = hi[q >> 2] * lo[q & 3];
     const double *base =
         t->data + node_index(t, cell[0], cell[1], cell[2], cell[3]) * SAW_TABLE_NOUT;
     corner_sum(base, t->off, w, out);
+    for (int a = 0; a < SAW_TABLE_NAXES; a++)
+        c->cell[a] = cell[a];
+    c->queries++;
     if (isnan(out[0])) {
         flags |= SAW_TABLE_BADCELL;
         c->bad_cells++;
