@@ -204,6 +204,7 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
     saw_error *terr = calloc((size_t)nt, sizeof *terr); /* per thread: its first failure */
     long *terr_run = calloc((size_t)nt, sizeof *terr_run);
     double *envbuf = NULL, *tmp = NULL;
+    saw_scenario *scx = NULL; /* the scenario with the envelope's record_every */
     int rc = SAW_OK;
     if (!r || !sims || !tr || !mt || !terr || !terr_run) {
         rc = saw_error_set(err, SAW_E_NOMEM, "Monte Carlo: out of memory");
@@ -220,14 +221,26 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
         goto fail;
     }
 
-    /* Envelope: every stride-th trace row, at most envelope_max of them. */
-    const size_t rows = saw_sim_trace_rows(sc);
-    size_t stride = 1;
-    int n_env = 0;
-    if (o->envelope_max > 0 && rows > 0) {
-        stride = (rows + (size_t)o->envelope_max - 1) / (size_t)o->envelope_max;
-        n_env = (int)((rows + stride - 1) / stride);
+    /* Envelope: the sims record every stride-th sample of the scenario's trace, at most
+     * envelope_max rows, through a private copy of the scenario with a coarser
+     * record_every (the metrics are computed at every step whatever record_every; the
+     * trace then costs next to nothing). The copy shares the original's text. */
+    scx = malloc(sizeof *scx);
+    if (!scx) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "Monte Carlo: out of memory");
+        goto fail;
     }
+    *scx = *sc;
+    const size_t rows_full = saw_sim_trace_rows(sc);
+    int n_env = 0;
+    if (o->envelope_max > 0 && rows_full > 0) {
+        size_t stride = (rows_full + (size_t)o->envelope_max - 1) / (size_t)o->envelope_max;
+        if ((double)stride * sc->record_every > 1e9)
+            stride = (size_t)(1e9 / sc->record_every);
+        scx->record_every = (int)(stride * (size_t)sc->record_every);
+        n_env = (int)saw_sim_trace_rows(scx);
+    }
+    const size_t rows = (size_t)n_env;
     r->n_env = n_env;
     if (n_env > 0) {
         envbuf = malloc((size_t)runs * (size_t)n_env * sizeof(double)); /* [r * n_env + j] */
@@ -247,7 +260,7 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
 
     /* Per-thread sims and trace buffers, before the parallel region. */
     for (int i = 0; i < nt; i++) {
-        if ((rc = saw_sim_create(&sims[i], sc, so, err)) != SAW_OK)
+        if ((rc = saw_sim_create(&sims[i], scx, so, err)) != SAW_OK)
             goto fail;
         if (n_env > 0) {
             tr[i].max_rows = rows;
@@ -295,16 +308,12 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
                 r->metric[k * runs + run] = row[k];
             if (trace) {
                 double *dst = envbuf + (size_t)run * (size_t)n_env;
-                for (int j = 0; j < n_env; j++) {
-                    size_t i = (size_t)j * stride;
-                    dst[j] = i < trace->n_rows ? trace->rows[i * SAW_SIM_NCOL + SAW_SIM_C_P] : NAN;
-                }
+                for (size_t j = 0; j < rows; j++) /* NaN past the end of a diverged run */
+                    dst[j] = j < trace->n_rows ? trace->rows[j * SAW_SIM_NCOL + SAW_SIM_C_P] : NAN;
                 if (run == 0)
-                    for (int j = 0; j < n_env; j++) {
-                        size_t i = (size_t)j * stride;
-                        r->env_t[j] = i < trace->n_rows ? trace->rows[i * SAW_SIM_NCOL + SAW_SIM_C_T]
-                                                        : (double)i * sc->dt_s * sc->record_every;
-                        r->env_ref[j] = 180.0 / M_PI * saw_scenario_ref(sc, r->env_t[j]);
+                    for (size_t j = 0; j < rows; j++) {
+                        r->env_t[j] = (double)j * scx->record_every * sc->dt_s;
+                        r->env_ref[j] = saw_scenario_ref(sc, r->env_t[j]) * (180.0 / M_PI);
                     }
             }
             long now;
@@ -350,15 +359,19 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
     }
     for (int j = 0; j < n_env; j++) {
         double sum = 0.0;
-        for (long i = 0; i < n_ok; i++)
-            sum += col[i] = envbuf[(size_t)okidx[i] * (size_t)n_env + (size_t)j];
-        qsort(col, (size_t)n_ok, sizeof *col, cmp_double);
-        r->env[SAW_MC_ENV_MIN][j] = n_ok ? col[0] : NAN;
-        r->env[SAW_MC_ENV_P05][j] = saw_mc_percentile(col, n_ok, 0.05);
-        r->env[SAW_MC_ENV_P50][j] = saw_mc_percentile(col, n_ok, 0.50);
-        r->env[SAW_MC_ENV_P95][j] = saw_mc_percentile(col, n_ok, 0.95);
-        r->env[SAW_MC_ENV_MAX][j] = n_ok ? col[n_ok - 1] : NAN;
-        r->env[SAW_MC_ENV_MEAN][j] = n_ok ? sum / (double)n_ok : NAN;
+        long m = 0; /* the ok runs that reached this time */
+        for (long i = 0; i < n_ok; i++) {
+            double v = envbuf[(size_t)okidx[i] * (size_t)n_env + (size_t)j];
+            if (!isnan(v))
+                sum += col[m++] = v;
+        }
+        qsort(col, (size_t)m, sizeof *col, cmp_double);
+        r->env[SAW_MC_ENV_MIN][j] = m ? col[0] : NAN;
+        r->env[SAW_MC_ENV_P05][j] = saw_mc_percentile(col, m, 0.05);
+        r->env[SAW_MC_ENV_P50][j] = saw_mc_percentile(col, m, 0.50);
+        r->env[SAW_MC_ENV_P95][j] = saw_mc_percentile(col, m, 0.95);
+        r->env[SAW_MC_ENV_MAX][j] = m ? col[m - 1] : NAN;
+        r->env[SAW_MC_ENV_MEAN][j] = m ? sum / (double)m : NAN;
     }
     free(okidx);
     free(col);
@@ -374,6 +387,7 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
     free(terr_run);
     free(envbuf);
     free(tmp);
+    free(scx);
     *out = r;
     return SAW_OK;
 
@@ -391,6 +405,7 @@ fail:
     free(terr_run);
     free(envbuf);
     free(tmp);
+    free(scx);
     saw_mc_result_free(r);
     return rc;
 }
