@@ -633,22 +633,29 @@ static double norm2(const double *x, int n)
     return sqrt(a);
 }
 
-/* R = K d - F; returns |R| / |F| (|R| when F = 0). */
-static double residual(saw_aero_solver *s, const double *d)
+/* R = K d - F; returns |R| / |F| (|R| when F = 0) and in *floor the relative residual
+ * that round-off alone leaves: each row of K d sums at most 11 products (the band), so its
+ * error is below ~11 eps sum_j |K_ij d_j| (Higham, Accuracy and Stability, eq. 3.5), which
+ * for short beams (K ~ EI/l^3) can exceed the tolerance asked for. */
+static double residual(saw_aero_solver *s, const double *d, double *floor_rel)
 {
     const int nd = s->ndof;
-    const double *K = s->m->Kmat;
-    for (int i = 0; i < nd; i++)
-        s->R[i] = -s->F[i];
-    for (int j = 0; j < nd; j++) {
-        const double dj = d[j];
-        if (dj == 0.0)
-            continue;
-        const double *col = K + (size_t)j * nd;
-        for (int i = 0; i < nd; i++)
-            s->R[i] += col[i] * dj;
+    const double *Kb = s->m->Kband;
+    double fl = 0.0;
+    for (int i = 0; i < nd; i++) {
+        double r = -s->F[i], a = fabs(s->F[i]);
+        const int j0 = i - BAND_KL > 0 ? i - BAND_KL : 0, j1 = i + BAND_KU < nd ? i + BAND_KU : nd - 1;
+        for (int j = j0; j <= j1; j++) {
+            const double kd = Kb[band(i, j)] * d[j];
+            r += kd;
+            a += fabs(kd);
+        }
+        s->R[i] = r;
+        fl += a * a;
     }
     const double r = norm2(s->R, nd), f = norm2(s->F, nd);
+    const double eps_row = 16.0 * 2.220446049250313e-16; /* 11 terms, rounded up */
+    *floor_rel = f > 0 ? eps_row * sqrt(fl) / f : 0.0;
     return f > 0 ? r / f : r;
 }
 
@@ -794,11 +801,13 @@ int saw_aero_solve(saw_aero_solver *s, const saw_aero_point *pt, const double *d
     s->nhist = 0;
     for (;;) {
         eval_loads(s, pt, s->d, newton, &o);
-        rel = residual(s, s->d);
+        double floor_rel;
+        rel = residual(s, s->d, &floor_rel);
         s->hist[s->nhist++] = rel;
         if (!isfinite(rel))
             break;
-        if (rel <= tol) {
+        /* converged at the tolerance, or at the round-off floor when that lies above it */
+        if (rel <= tol || rel <= floor_rel) {
             status = SAW_AERO_CONVERGED;
             break;
         }

@@ -12,10 +12,12 @@
  *
  * Tolerances. The 15 beams carry the load of their mid-point (one-point quadrature of the
  * aerodynamic work) on exact beam elements, so every eigen-/reversal condition is off by
- * O((lambda l / n)^2 / 24) relative, ~5e-4 at lambda l = pi/2, n = 15; 0.3% in dynamic
- * pressure (0.15% in speed) is that bound with a factor ~5 of margin for the
- * constants of the interpolated twist. The measured errors are printed with -v... and
- * stated in docs/aeroelastic.md.
+ * A/n^2 in dynamic pressure (verified second order below: successive-difference ratio
+ * 4.00), ~1.5e-3 in q (7.5e-4 in speed) at n = 15 for these wings, plus the 0.005 m/s
+ * search tolerance. The speed tolerance 0.15% is that measured error (max 8.8e-4 over the
+ * divergence and the four reversal cases) with a factor 1.7 of margin; the roll-damping
+ * tolerance 0.3% covers its measured 1.8e-3 (the mid-point sum of y^2 alone is
+ * 1/(4 n^2) = 1.1e-3 low).
  */
 #include <criterion/criterion.h>
 #include <math.h>
@@ -33,14 +35,23 @@
 /* A uniform straight wing: chord 0.3 m, semi-span 1.5 m, EA at 33% chord. */
 static const double C_M = 0.3, L_M = 1.5, GJ = 400.0, RHO = 1.225, EA_XC = 0.33;
 
+static void make_wing_n(saw_wing *w, int n, double sweep_deg, double EI, const char *te_sections,
+                        const char *method);
+
 static void make_wing(saw_wing *w, double sweep_deg, double EI, const char *te_sections,
                       const char *method)
+{
+    make_wing_n(w, 15, sweep_deg, EI, te_sections, method);
+}
+
+static void make_wing_n(saw_wing *w, int n, double sweep_deg, double EI, const char *te_sections,
+                        const char *method)
 {
     char text[4096];
     snprintf(text, sizeof text,
              "[planform]\nsemi_span_m = %g\nroot_chord_m = %g\ntip_chord_m = %g\nsweep_deg = %g\n"
              "ea_xc = %g\nmass_axis_xc = 0.40\nairfoil = NACA0012\n"
-             "[structure]\nn_sections = 15\nEI_Nm2 = %g\nGJ_Nm2 = %g\nK_Nm2 = 0\nm_kg_m = 1.2\n"
+             "[structure]\nn_sections = %d\nEI_Nm2 = %g\nGJ_Nm2 = %g\nK_Nm2 = 0\nm_kg_m = 1.2\n"
              "Ip_kgm = 0.02\n"
              "[controls]\nte_sections = %s\nle_sections = 15\nte_hinge_xc = 0.75\n"
              "le_hinge_xc = 0.15\n"
@@ -48,7 +59,7 @@ static void make_wing(saw_wing *w, double sweep_deg, double EI, const char *te_s
              "S_m2 = 0.9\nb_m = 3\n"
              "[atmosphere]\ndensity_kg_m3 = %g\n"
              "[solver]\nmethod = %s\nv_max_m_s = 300\npanels = 120\n",
-             L_M, C_M, C_M, sweep_deg, EA_XC, EI, GJ, te_sections, RHO, method);
+             L_M, C_M, C_M, sweep_deg, EA_XC, n, EI, GJ, te_sections, RHO, method);
     saw_error err;
     int rc = saw_config_parse(w, text, "test-wing", &err);
     cr_assert_eq(rc, SAW_OK, "config: %s", err.msg);
@@ -174,6 +185,46 @@ Test(aero_closed_form, divergence_qD_pi2_GJ_over_4l2cea)
                 VD, sp.divergence_m_s / VD - 1);
     cr_assert(fabs(sp.divergence_m_s / VD - 1.0) < speeds_tol, "V_D %g vs %g", sp.divergence_m_s, VD);
     fx_close(&f);
+}
+
+Test(aero_convergence, roll_damping_error_second_order_in_beam_length)
+{
+    /* The mid-point load quadrature makes the discretization error A/n^2 + O(1/n^4), so the
+     * successive differences e15 - e30 and e30 - e60 have ratio 4 (3.5..4.5 leaves room for
+     * the next term). Differences, because the error also holds an n-independent part: the
+     * closed form's constants (a, the a.c.) against the panel method's exact superposition,
+     * measured 1.7e-4 by the same Richardson step. dM/dp at a fixed speed is free of any
+     * search tolerance, unlike the characteristic speeds. */
+    strip k = strip_constants();
+    const double V = 75.0, q = 0.5 * RHO * V * V;
+    const double x = sqrt(q * C_M * k.e * k.a / GJ) * L_M;
+    const double exact = k.a * q * C_M * L_M * L_M * L_M / (3.0 * V) * 3.0 * (tan(x) - x) / (x * x * x);
+    double rel[3];
+    const int ns[3] = {15, 30, 60};
+    for (int i = 0; i < 3; i++) {
+        saw_wing w;
+        saw_aero_model *m;
+        saw_aero_solver *s;
+        saw_error err;
+        char te[16];
+        snprintf(te, sizeof te, "%d", ns[i]);
+        make_wing_n(&w, ns[i], 0.0, 2000.0, te, "newton");
+        cr_assert_eq(saw_aero_model_create(&m, &w, &err), SAW_OK, "%s", err.msg);
+        cr_assert_eq(saw_aero_solver_create(&s, m, &err), SAW_OK, "%s", err.msg);
+        saw_aero_point pt = {0.0, 0.0, 0.0, V, 0.0, 0.0};
+        saw_aero_result r;
+        cr_assert_eq(saw_aero_solve(s, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
+        rel[i] = r.dM_dp / exact - 1.0;
+        saw_aero_solver_free(s);
+        saw_aero_model_free(m);
+        saw_config_free(&w);
+    }
+    cr_log_info("roll damping error: n 15 %.3e, n 30 %.3e, n 60 %.3e", rel[0], rel[1], rel[2]);
+    const double ratio = (rel[0] - rel[1]) / (rel[1] - rel[2]);
+    const double c0 = rel[1] - (rel[0] - rel[1]) / 3.0; /* Richardson: the n-independent part */
+    cr_log_info("difference ratio %.3f (4 for second order); extrapolated n -> inf error %.2e", ratio, c0);
+    cr_assert(ratio > 3.5 && ratio < 4.5, "errors %g, %g, %g: ratio %g", rel[0], rel[1], rel[2], ratio);
+    cr_assert(fabs(c0) < 5e-4, "the discretization-free error %g should be the section constants' only", c0);
 }
 
 static void reversal_case(const char *te_sections, double y1)
