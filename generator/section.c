@@ -209,6 +209,15 @@ static void hinged_junction(const flap *f, const saw_airfoil *af, const double *
         if (hypot(qx[j] - f->xh, qy[j] - f->yh) > reach && nm > 2)
             break;
     }
+    /* The side where the hinge node's image lies beyond the hinge (u' > 0) opens; the
+     * other closes: there the rotated surface dives under the fixed one. */
+    double vk = af->y[k] - f->yh;
+    int closing = vk * sin(f->d) < 0;
+    if (!closing) { /* bridge hinge node -> its image */
+        *ix = hx, *iy = hy;
+        *ins_before = d > 0 ? k + 1 : k;
+        return;
+    }
     int best_a = -1, best_b = -1;
     double bx = 0, by = 0;
     for (int sum = 0; sum <= (nf - 2) + (nm - 2) && best_a < 0; sum++) {
@@ -224,9 +233,17 @@ static void hinged_junction(const flap *f, const saw_airfoil *af, const double *
                 best_a = a, best_b = b;
         }
     }
-    if (best_a < 0) { /* the side that opens: bridge hinge node -> its image */
-        *ix = hx, *iy = hy;
-        *ins_before = d > 0 ? k + 1 : k;
+    if (best_a < 0) {
+        /* The overlap is thinner than the panels resolve (the chords miss each other):
+         * drop the rotated nodes that fell on the fixed side (u' <= 0) and join the hinge
+         * node to the first rotated node beyond it. No point is inserted. */
+        *ins_before = -1;
+        for (int b = 1; b < nm; b++) {
+            int j = mi[b];
+            if (f->dir * (qx[j] - f->xh) > 0)
+                break;
+            drop[j] = 1;
+        }
         return;
     }
     /* the side that closes: fixed nodes fi[0..a] and moved nodes mi[1..b] lie beyond the
@@ -477,6 +494,17 @@ static int build_geometry(const saw_airfoil *base, const saw_section_options *o,
         if (err)
             err->code = SAW_E_DOMAIN;
         return SAW_E_DOMAIN;
+    }
+    /* A contour that doubles back on itself (a sliver) without crossing is as invalid:
+     * away from the TE corner, neighbouring panels must turn by less than 135 deg. */
+    for (int i = 1; i + 1 < out->n; i++) {
+        double a1 = atan2(out->y[i] - out->y[i - 1], out->x[i] - out->x[i - 1]);
+        double a2 = atan2(out->y[i + 1] - out->y[i], out->x[i + 1] - out->x[i]);
+        double turn = fabs(remainder(a2 - a1, 2 * PI)) / DEG;
+        if (turn > 135.0)
+            return saw_error_set(err, SAW_E_DOMAIN,
+                                 "%s: folds back at node %d (x = %.4f): turns by %.1f deg, at "
+                                 "most 135", what, i, out->x[i], turn);
     }
     return SAW_OK;
 }
