@@ -86,7 +86,7 @@ check-runtime: $(RT_LIB)
 # Tests run from the repo root (they use tables/ and build/); SAW_BIN points at programs.
 test: all $(TESTS) check-runtime
 	@set -e; for t in $(TESTS); do echo "== $$t"; \
-	  SAW_BIN=$(abspath $(BUILD)) OMP_NUM_THREADS=2 $$t --jobs 2 || exit 1; done
+	  SAW_BIN=$(abspath $(BUILD)) OMP_NUM_THREADS=2 OPENBLAS_NUM_THREADS=1 $$t --jobs 2 || exit 1; done
 	@echo "all tests passed"
 
 asan:
@@ -94,7 +94,7 @@ asan:
 	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined" test
 
 bench: all $(BENCHES)
-	@for b in $(BENCHES); do echo "== $$b"; SAW_BIN=$(abspath $(BUILD)) $$b || exit 1; done
+	@for b in $(BENCHES); do echo "== $$b"; SAW_BIN=$(abspath $(BUILD)) OPENBLAS_NUM_THREADS=1 $$b || exit 1; done
 
 tables/default.h5: tables/default.ini $(BUILD)/saw-gen
 	$(BUILD)/saw-gen sweep --config tables/default.ini -o $@

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cmd.h"
+#include "saw/cli.h"
 
 static const struct {
     const char *name;
@@ -28,6 +29,7 @@ static void usage(FILE *f)
 
 int main(int argc, char **argv)
 {
+    saw_cli_init();
     if (argc < 2) {
         usage(stderr);
         return 2;

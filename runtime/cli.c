@@ -11,6 +11,15 @@
 #include <time.h>
 #include <unistd.h>
 
+/* Weak: resolved only when the BLAS in the process is OpenBLAS. */
+extern void openblas_set_num_threads(int n) __attribute__((weak));
+
+void saw_cli_init(void)
+{
+    if (openblas_set_num_threads)
+        openblas_set_num_threads(1);
+}
+
 int saw_cli_double(const char *flag, const char *s, double *out, saw_error *err)
 {
     char *end = NULL;

@@ -9,6 +9,10 @@
 
 #include "saw/error.h"
 
+/* Program start-up: pin a threaded BLAS (OpenBLAS) to one thread -- saw's matrices are
+ * small and its parallelism is OpenMP over points, so BLAS threads only oversubscribe. */
+void saw_cli_init(void);
+
 /* Parse a finite double / int from s; on failure "flag: expected a number, got 's'". */
 int saw_cli_double(const char *flag, const char *s, double *out, saw_error *err);
 int saw_cli_int(const char *flag, const char *s, int *out, saw_error *err);
