@@ -302,6 +302,81 @@ Test(aero_sweep, forward_sweep_lowers_sweepback_raises_divergence)
     cr_assert(VD[0] < VD[1] && VD[1] < VD[2], "%g %g %g", VD[0], VD[1], VD[2]);
 }
 
+/* det of the root-clamped, free-tip bending-divergence problem u''' + k u = 0 (u = w' on
+ * x in [0, 1], u(0) = 0, u'(1) = u''(1) = 0) from its power series, which converges for any
+ * k (a_{n+3} = -k a_n / ((n+1)(n+2)(n+3))). */
+static double bending_det(double k)
+{
+    enum { NS = 80 };
+    double d[2][2];
+    for (int b = 0; b < 2; b++) {
+        double a[NS] = {0};
+        a[1 + b] = 1.0;
+        for (int n = 0; n + 3 < NS; n++)
+            a[n + 3] = -k * a[n] / ((n + 1.0) * (n + 2.0) * (n + 3.0));
+        d[b][0] = d[b][1] = 0.0;
+        for (int n = 1; n < NS; n++) {
+            d[b][0] += n * a[n];
+            d[b][1] += n * (n - 1.0) * a[n];
+        }
+    }
+    return d[0][0] * d[1][1] - d[0][1] * d[1][0];
+}
+
+Test(aero_sweep, forward_swept_bending_divergence_6_33)
+{
+    /* Torsionally rigid (GJ huge), uniform, forward-swept wing: alpha_n = -w' tan L, so
+     * EI w'''' = -q_n c_n a tan L w' and divergence at q_n c_n a tan L l^3 / EI = -6.33
+     * (Diederich & Budiansky, NACA TN 1680, 1948; Bisplinghoff, Ashley & Halfman,
+     * Aeroelasticity, sec. 8-4), l the EA length. The constant is computed here. */
+    double lo = -1.0, hi = -20.0;
+    const double f_lo = bending_det(lo);
+    for (double k = lo; k > hi; k -= 0.05)
+        if ((bending_det(k) > 0) != (f_lo > 0)) {
+            hi = k, lo = k + 0.05;
+            break;
+        }
+    for (int it = 0; it < 100; it++) {
+        const double mid = 0.5 * (lo + hi);
+        if ((bending_det(mid) > 0) == (f_lo > 0))
+            lo = mid;
+        else
+            hi = mid;
+    }
+    const double kcrit = 0.5 * (lo + hi);
+    cr_assert(fabs(kcrit + 6.33) < 0.01, "the classical constant is -6.33, got %g", kcrit);
+
+    const double sweep = -20.0, EI = 2000.0;
+    saw_wing w;
+    saw_aero_model *m;
+    saw_aero_solver *s;
+    saw_error err;
+    char text[4096];
+    snprintf(text, sizeof text,
+             "[planform]\nsemi_span_m = %g\nroot_chord_m = %g\ntip_chord_m = %g\nsweep_deg = %g\n"
+             "ea_xc = %g\nmass_axis_xc = 0.40\nairfoil = NACA0012\n"
+             "[structure]\nEI_Nm2 = %g\nGJ_Nm2 = 1e8\nK_Nm2 = 0\nm_kg_m = 1.2\nIp_kgm = 0.02\n"
+             "[controls]\nte_sections = 15\nle_sections = 15\nte_hinge_xc = 0.75\nle_hinge_xc = 0.15\n"
+             "[aircraft]\nmass_kg = 12\nIxx_kgm2 = 1.5\nIzz_kgm2 = 2.5\nIxz_kgm2 = 0\nS_m2 = 0.9\nb_m = 3\n"
+             "[atmosphere]\ndensity_kg_m3 = %g\n[solver]\nv_max_m_s = 300\npanels = 120\n",
+             L_M, C_M, C_M, sweep, EA_XC, EI, RHO);
+    cr_assert_eq(saw_config_parse(&w, text, "fsw", &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_aero_model_create(&m, &w, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_aero_solver_create(&s, m, &err), SAW_OK, "%s", err.msg);
+    strip k = strip_constants();
+    const double cL = cos(sweep * DEG), tL = tan(sweep * DEG), l = L_M / cL;
+    const double qn = kcrit * EI / (C_M * cL * k.a * tL * l * l * l); /* q_n c_n a tanL l^3/EI = kcrit */
+    const double VD = sqrt(2.0 * qn / (cL * cL) / RHO);
+    saw_aero_speeds sp;
+    cr_assert_eq(saw_aero_speeds_find(s, 0.0, &sp, &err), SAW_OK, "%s", err.msg);
+    cr_log_info("forward-swept bending divergence: k l^3 = %.4f; solver %.3f m/s, closed form %.3f (rel %.2e)",
+                kcrit, sp.divergence_m_s, VD, sp.divergence_m_s / VD - 1);
+    cr_assert(fabs(sp.divergence_m_s / VD - 1.0) < speeds_tol, "%g vs %g", sp.divergence_m_s, VD);
+    saw_aero_solver_free(s);
+    saw_aero_model_free(m);
+    saw_config_free(&w);
+}
+
 /* ---------------------------------------------------------------- the default wing */
 
 static void default_open(fixture *f, const char *method)
