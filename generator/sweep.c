@@ -381,6 +381,13 @@ void saw_sweep_result_free(saw_sweep_result *res)
     res->iterations = NULL;
 }
 
+/* OpenBLAS's pthread build runs its own thread pool inside every LAPACK call; called from
+ * several OpenMP threads at once it oversubscribes the cores and its idle workers spin
+ * (measured on the default grid: 2 sweep threads were no faster than 1). The sweep
+ * parallelises over points, so each point's small factorizations must run single-threaded.
+ * Weak: with another BLAS the symbol is absent and nothing is done. */
+extern void openblas_set_num_threads(int n) __attribute__((weak));
+
 /* Everything one thread owns during the sweep. */
 typedef struct sweep_thread {
     saw_aero_solver *solver; /* this thread's workspace */
@@ -435,9 +442,12 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
 #endif
     if (nth < 1)
         nth = 1;
-    if (nth > lines)
-        nth = (int)lines;
+    if (nth > (o->shared_prepare ? lines : (long)nt * nl))
+        nth = (int)(o->shared_prepare ? lines : (long)nt * nl);
     res->threads = nth;
+
+    if (openblas_set_num_threads)
+        openblas_set_num_threads(1);
 
     double t0 = saw_cli_now();
     saw_aero_model *model = NULL;
@@ -463,15 +473,22 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
             pt_te[i * nl + j] = res->grid.v[0][i];
             pt_le[i * nl + j] = res->grid.v[1][j];
         }
-    rc = saw_aero_model_prepare(model, npair, pt_te, pt_le, err);
-    if (rc != SAW_OK)
-        goto out;
+    /* Shared: every (tef, lef) pair's sections factored here, serially, and read by all
+     * threads. Otherwise each pair is swept whole by one thread, whose workspace factors the
+     * pair's sections on first use: still once per pair, but in parallel (the serial
+     * prepare is about half of the one-thread sweep, which caps the speedup). */
+    if (o->shared_prepare) {
+        rc = saw_aero_model_prepare(model, npair, pt_te, pt_le, err);
+        if (rc != SAW_OK)
+            goto out;
+    }
     const int ndof = saw_aero_model_ndof(model);
     for (int k = 0; k < nth; k++) {
         th[k].err_line = -1;
         rc = saw_aero_solver_create(&th[k].solver, model, err);
         if (rc != SAW_OK)
             goto out;
+        saw_aero_solver_set_timing(th[k].solver, o->timing);
         th[k].warm = malloc((size_t)ndof * sizeof(double));
         if (!th[k].warm) {
             rc = saw_error_set(err, SAW_E_NOMEM, "sweep: out of memory");
@@ -481,6 +498,11 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
     double t2 = saw_cli_now();
 
     const saw_sweep_options opt = *o;
+    /* Tasks: single speed lines when the sections are shared, whole (tef, lef) pairs (all
+     * their alpha lines) otherwise. Either way a line is walked by one thread in speed
+     * order, so the values do not depend on the schedule. */
+    const long per_task = o->shared_prepare ? 1 : na;
+    const long ntask = lines / per_task;
     const double rho = wing->rho_kg_m3, S = wing->S_m2, b = wing->b_m, Ixx = wing->Ixx_kgm2;
     const double *vt = res->grid.v[0], *vl = res->grid.v[1], *va = res->grid.v[2],
                  *vv = res->grid.v[3];
@@ -494,7 +516,7 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
      * does not depend on which thread runs the line: values are bit-identical whatever nth. */
 #pragma omp parallel num_threads(nth) default(none)                                           \
     shared(th, data, status, iters, done, abort_all, opt, vt, vl, va, vv)                    \
-    firstprivate(nl, na, nv, lines, ndof, rho, S, b, Ixx, np)
+    firstprivate(nl, na, nv, ntask, per_task, ndof, rho, S, b, Ixx, np)
     {
         int tid = 0;
 #ifdef _OPENMP
@@ -502,12 +524,13 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
 #endif
         sweep_thread *me = &th[tid];
 #pragma omp for schedule(dynamic, 1)
-        for (long line = 0; line < lines; line++) {
+        for (long task = 0; task < ntask; task++) {
+          for (long line = task * per_task; line < (task + 1) * per_task; line++) {
             int stop_now;
 #pragma omp atomic read
             stop_now = abort_all;
             if (stop_now || (opt.stop && *opt.stop))
-                continue;
+                break;
             const int ia = (int)(line % na), il = (int)((line / na) % nl),
                       it = (int)(line / ((long)na * nl));
             int have_warm = 0;
@@ -545,9 +568,19 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
             d = done += nv;
             if (tid == 0 && opt.progress)
                 opt.progress(d, np, opt.progress_ctx);
+          }
         }
     }
     double t3 = saw_cli_now();
+    for (int k = 0; k < nth; k++) {
+        saw_aero_timing tk;
+        saw_aero_solver_get_timing(th[k].solver, &tk);
+        res->aero.section_s += tk.section_s;
+        res->aero.assembly_s += tk.assembly_s;
+        res->aero.factor_s += tk.factor_s;
+        res->aero.n_eval += tk.n_eval;
+        res->aero.n_factor += tk.n_factor;
+    }
 
     long bad_line = -1;
     for (int k = 0; k < nth; k++)

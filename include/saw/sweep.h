@@ -7,8 +7,8 @@
  *   node(it, il, ia, iv) = ((it*n_lef + il)*n_alpha + ia)*n_speed + iv
  *   data[node*SAW_TABLE_NOUT + k]   (k = SAW_T_* of saw/table.h)
  *
- * Determinism: the sweep parallelises over (tef, lef, alpha) lines and walks the speed axis
- * sequentially inside a line, each point warm-started from the previous speed of the same
+ * Determinism: the sweep parallelises over (tef, lef) pairs (or single (tef, lef, alpha)
+ * lines, with shared_prepare) and walks the speed axis sequentially inside a line, each point warm-started from the previous speed of the same
  * line (or cold at the line's first speed). Every point's warm-start chain is therefore the
  * same whatever the thread count, and so are the values, bit for bit.
  *
@@ -64,6 +64,12 @@ typedef void (*saw_sweep_progress_fn)(long done, long total, void *ctx);
 typedef struct saw_sweep_options {
     int threads;                   /* OpenMP threads; <= 0: the OpenMP default */
     int warm_start;                /* 1 (default): warm-start each speed from the previous */
+    int shared_prepare;            /* 1: factor every (tef, lef) pair's sections up front,
+                                      serially, shared by all threads (saw_aero_model_prepare);
+                                      0 (default): each pair swept whole by one thread, its
+                                      workspace factoring them on first use (in parallel).
+                                      Values are identical either way. */
+    int timing;                    /* 1: collect the solver's cost split into res->aero */
     volatile sig_atomic_t *stop;   /* if non-NULL, polled: nonzero stops with SAW_E_INTR */
     saw_sweep_progress_fn progress; /* NULL: none */
     void *progress_ctx;            /* passed to progress */
@@ -86,6 +92,7 @@ typedef struct saw_sweep_result {
     double stage_s[SAW_SWEEP_NSTAGES]; /* [s] wall time per stage (WRITE set by the writer) */
     double wall_time_s;            /* [s] model + prepare + solve */
     int warm_start;                /* the option the points were solved with */
+    saw_aero_timing aero;          /* solver cost split summed over threads (o->timing) */
     char config_sha256[65];        /* hash of the wing's canonical config */
 } saw_sweep_result;
 
