@@ -25,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "saw/aero.h"
 #include "saw/config.h"
@@ -662,4 +663,74 @@ Test(aero_programs, bad_usage_exits_2_with_one_line)
     cr_assert_eq(run_gen("curves --figure 5 -o /tmp/x.csv", out, sizeof out), 2);
     cr_assert_eq(run_gen("solve --help", out, sizeof out), 0);
     cr_assert(strstr(out, "--stations") && strstr(out, "--p-rad-s"));
+}
+
+/* Read a curves CSV: skips '#' lines and the header, returns rows of up to 16 columns. */
+static int read_curve(const char *path, double rows[][16], int maxrows, double *meta_vc)
+{
+    FILE *f = fopen(path, "r");
+    cr_assert(f, "cannot open %s", path);
+    char line[1024];
+    int n = 0, header = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#') {
+            const char *p = strstr(line, "critical_speed_m_s =");
+            if (p && meta_vc)
+                *meta_vc = strtod(p + strlen("critical_speed_m_s ="), NULL);
+            continue;
+        }
+        if (!header++)
+            continue;
+        cr_assert(n < maxrows);
+        char *s = line;
+        for (int c = 0; c < 16 && *s && *s != '\n'; c++) {
+            rows[n][c] = strtod(s, &s);
+            if (*s == ',')
+                s++;
+        }
+        n++;
+    }
+    fclose(f);
+    return n;
+}
+
+Test(aero_programs, curves_fig3_flat_at_critical_fig4_crosses_at_reversal)
+{
+    char out[4096], args[512];
+    static double rows[128][16];
+    snprintf(args, sizeof args, "curves --figure 3 -o build/test_aero_fig3.%d.csv", (int)getpid());
+    cr_assert_eq(run_gen(args, out, sizeof out), 0, "%s", out);
+    double vc = NAN;
+    snprintf(args, sizeof args, "build/test_aero_fig3.%d.csv", (int)getpid());
+    int n = read_curve(args, rows, 128, &vc);
+    remove(args);
+    cr_assert_eq(n, 41);
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < n; i++)
+        lo = fmin(lo, rows[i][1]), hi = fmax(hi, rows[i][1]);
+    cr_log_info("Fig. 3 at %.2f m/s: lift %.3f .. %.3f N over -10..10 deg", vc, lo, hi);
+    /* d lift/d tef = 0 at the critical speed: only the curvature in tef is left, < 1 % */
+    cr_assert(hi - lo < 0.01 * hi, "lift %g .. %g not flat at the critical speed", lo, hi);
+    /* 0.8 and 1.2 times it: conventional and reversed slopes */
+    cr_assert(rows[n - 1][2] > rows[0][2] && rows[n - 1][3] < rows[0][3]);
+
+    snprintf(args, sizeof args, "curves --figure 4 -o build/test_aero_fig4.%d.csv", (int)getpid());
+    cr_assert_eq(run_gen(args, out, sizeof out), 0, "%s", out);
+    snprintf(args, sizeof args, "build/test_aero_fig4.%d.csv", (int)getpid());
+    n = read_curve(args, rows, 128, NULL);
+    remove(args);
+    cr_assert_eq(n, 71);
+    cr_assert_eq(run_gen("speeds --alpha-deg 2 --json", out, sizeof out), 0);
+    const double vr = json_get(out, "te_reversal_m_s");
+    /* +-10 deg is nonlinear in delta and the rows are 1 m/s apart, so L_te's zero sits near
+     * (measured 0.02 m/s), not exactly at, dM/dtef = 0 */
+    double vz = NAN;
+    for (int i = 0; i + 1 < n; i++)
+        if ((rows[i][1] > 0) != (rows[i + 1][1] > 0)) {
+            vz = rows[i][0] + (rows[i + 1][0] - rows[i][0]) * rows[i][1] / (rows[i][1] - rows[i + 1][1]);
+            break;
+        }
+    cr_log_info("Fig. 4: L_te = 0 at %.2f m/s, TE reversal %.2f m/s", vz, vr);
+    cr_assert(fabs(vz - vr) < 1.0, "TE rolling moment crosses zero at %g, reversal at %g", vz, vr);
+    cr_assert(rows[0][1] < 0 && rows[n - 1][1] > 0, "L = M_left - M_right: right TE down rolls left below reversal");
 }
