@@ -354,3 +354,307 @@ Test(sim, create_refuses_missing_pieces)
     cr_expect(strstr(err.msg, "LE effectiveness"), "%s", err.msg);
     saw_scenario_free(&sc);
 }
+
+/* ---- closed loop on the default wing's table (issue 6 "Must show") ------------------- */
+
+#include <unistd.h>
+
+#include "saw/config.h"
+#include "saw/direct.h"
+#include "saw/sweep.h"
+#include "saw/table.h"
+
+/* A coarse table of tables/default.ini (the default wing), generated once per build dir
+ * with the generator's sweep (a few seconds): TE every 2 deg, LE every 5 deg, alpha -2..6,
+ * V 33..81 m/s -- it covers the paper scenario's trim curve and deflections. Written
+ * atomically, so concurrent test processes cannot see a partial file. */
+static const char *coarse_grid[4] = {"-10:2:10", "-10:5:10", "-2:1:6", "33:3:81"};
+
+static saw_table *coarse_table(saw_wing *wing_out)
+{
+    saw_wing w;
+    saw_error err = {0};
+    cr_assert_eq(saw_config_load(&w, "tables/default.ini", &err), SAW_OK, "%s", err.msg);
+    saw_axis *ax[4] = {&w.tef_deg, &w.lef_deg, &w.alpha_deg, &w.speed_m_s};
+    for (int i = 0; i < 4; i++)
+        cr_assert_eq(saw_config_parse_axis(ax[i], coarse_grid[i], "grid", &err), SAW_OK, "%s",
+                     err.msg);
+    const char *dir = getenv("SAW_BIN");
+    char path[1024];
+    snprintf(path, sizeof path, "%s/test_sim_coarse.h5", dir && *dir ? dir : "/tmp");
+    saw_table *t = NULL;
+    if (saw_table_load(&t, path, NULL, &err) != SAW_OK) {
+        saw_sweep_options o;
+        saw_sweep_options_default(&o);
+        saw_sweep_result res;
+        cr_assert_eq(saw_sweep_run(&w, &o, &res, &err), SAW_OK, "%s", err.msg);
+        cr_assert_eq(res.count[0], res.n_points, "every point of the coarse table converges");
+        cr_assert_eq(saw_sweep_write_result(path, &w, &res, NULL, &err), SAW_OK, "%s", err.msg);
+        saw_sweep_result_free(&res);
+        cr_assert_eq(saw_table_load(&t, path, NULL, &err), SAW_OK, "%s", err.msg);
+    }
+    if (wing_out)
+        *wing_out = w;
+    else
+        saw_config_free(&w);
+    return t;
+}
+
+static void paper_run(const saw_table *t, int strategy, saw_sim_metrics *m, double *v_rev)
+{
+    saw_scenario sc;
+    saw_error err = {0};
+    cr_assert_eq(saw_scenario_load(&sc, "tables/paper.ini", &err), SAW_OK, "%s", err.msg);
+    saw_sim_options o;
+    saw_sim_options_default(&o);
+    o.table = t;
+    o.strategy = strategy;
+    saw_sim *sim;
+    cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_sim_run(sim, 1, 0, NULL, NULL, m, &err), SAW_OK, "%s", err.msg);
+    *v_rev = saw_sim_te_reversal_speed(sim);
+    cr_expect_eq(m->clamped[0] + m->clamped[1] + m->clamped[2] + m->clamped[3], 0,
+                 "the coarse grid covers the scenario");
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+}
+
+static void log_windows(const char *name, const saw_sim_metrics *m)
+{
+    for (int i = 0; i < m->n_windows; i++) {
+        const saw_sim_window *w = &m->win[i];
+        cr_log_info("%s: [%5.1f, %5.1f) s V %5.1f..%5.1f settle %7.3f s margin %6.3f %s\n",
+                    name, w->t0_s, w->t1_s, w->v_min_m_s, w->v_max_m_s, w->settle_s,
+                    w->rev_margin, w->te_authority ? "" : "(no TE authority)");
+    }
+}
+
+Test(sim_paper, allocate_tracks_every_step_through_the_schedule, .timeout = 240)
+{
+    saw_table *t = coarse_table(NULL);
+    saw_sim_metrics m;
+    double v_rev;
+    paper_run(t, SAW_STRAT_ALLOCATE, &m, &v_rev);
+    log_windows("allocate", &m);
+    cr_log_info("allocate: V_rev %.2f m/s, RMS %.3f deg/s, worst settle %.3f s\n", v_rev,
+                m.rms_err_deg_s, m.settle_worst_s);
+    /* the scenario crosses the TE reversal speed, or the test shows nothing */
+    cr_assert(v_rev > 40 && v_rev < 72, "V_rev %g", v_rev);
+    cr_expect_eq(m.n_windows, 10);
+    for (int i = 0; i < m.n_windows; i++)
+        cr_expect(m.win[i].settle_s <= 2.0, "window %d [%g, %g) settles in %g s", i,
+                  m.win[i].t0_s, m.win[i].t1_s, m.win[i].settle_s);
+    cr_expect_eq(m.diverged, 0);
+    saw_table_free(t);
+}
+
+Test(sim_paper, te_reversal_tracks_every_step_away_from_the_reversal_speed, .timeout = 240)
+{
+    saw_table *t = coarse_table(NULL);
+    saw_sim_metrics m;
+    double v_rev;
+    paper_run(t, SAW_STRAT_TE_REVERSAL, &m, &v_rev);
+    log_windows("te-reversal", &m);
+    int lacking = 0, above = 0;
+    for (int i = 0; i < m.n_windows; i++) {
+        const saw_sim_window *w = &m.win[i];
+        /* the margin is measured on the scheduled speed against the curve's V_rev */
+        int far = w->rev_margin >= 0.05;
+        cr_expect_eq(w->te_authority, far, "window %d", i);
+        if (far)
+            cr_expect(w->settle_s <= 2.0, "window %d [%g, %g) V %g..%g settles in %g s", i,
+                      w->t0_s, w->t1_s, w->v_min_m_s, w->v_max_m_s, w->settle_s);
+        else
+            lacking++;
+        if (far && w->v_min_m_s > v_rev)
+            above++;
+    }
+    cr_expect_gt(lacking, 0, "the run reports the windows near V_rev");
+    cr_expect_gt(above, 0, "some tracked window lies past the reversal speed");
+    saw_table_free(t);
+}
+
+Test(sim_paper, te_loses_tracking_past_the_reversal_speed, .timeout = 240)
+{
+    saw_table *t = coarse_table(NULL);
+    saw_sim_metrics m;
+    double v_rev;
+    paper_run(t, SAW_STRAT_TE, &m, &v_rev);
+    log_windows("te", &m);
+    int below = 0, past = 0;
+    for (int i = 0; i < m.n_windows; i++) {
+        const saw_sim_window *w = &m.win[i];
+        if (w->v_max_m_s < 0.95 * v_rev) { /* conventional regime: it works */
+            cr_expect(w->settle_s <= 2.0, "window %d settles in %g s", i, w->settle_s);
+            below++;
+        }
+        if (w->t0_s > 0 && w->v_min_m_s > v_rev) { /* reversed: the loop has the wrong sign */
+            cr_expect(isinf(w->settle_s), "window %d past V_rev settles (%g s)", i,
+                      w->settle_s);
+            past++;
+        }
+    }
+    cr_expect_gt(below, 0);
+    cr_expect_gt(past, 0);
+    cr_expect_gt(m.saturated_s, 5.0, "the wrong-signed loop drives the TE to its stops");
+    saw_table_free(t);
+}
+
+Test(sim_paper, trim_curve_puts_lift_equal_to_weight, .timeout = 240)
+{
+    saw_table *t = coarse_table(NULL);
+    saw_scenario sc;
+    saw_error err = {0};
+    cr_assert_eq(saw_scenario_load(&sc, "tables/paper.ini", &err), SAW_OK, "%s", err.msg);
+    saw_sim_options o;
+    saw_sim_options_default(&o);
+    o.table = t;
+    saw_sim *sim;
+    cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+    double W = saw_table_attr_num(t, "mass_kg") * sc.g_m_s2;
+    saw_table_cursor cur;
+    saw_table_cursor_init(&cur, 1);
+    for (double V = 40; V <= 72; V += 0.37) {
+        double a, bte, ble, y[SAW_TABLE_NOUT];
+        saw_sim_trim_at(sim, V, &a, &bte, &ble);
+        double x[4] = {0, 0, a / DEG, V};
+        cr_assert_geq(saw_table_interp(t, &cur, x, y), 0);
+        /* the curve is linear between 0.1 m/s knots: lift ~ V^2 gives 2 (dv/V)^2/8 */
+        cr_expect(fabs(2 * y[SAW_T_LIFT] - W) < 1e-4 * W, "V %g: 2 lift %g vs W %g", V,
+                  2 * y[SAW_T_LIFT], W);
+        cr_expect_float_eq(bte, 2 * y[SAW_T_DM_DTEF] / saw_table_attr_num(t, "Ixx_kgm2"),
+                           1e-3 * fabs(bte) + 1e-9);
+    }
+    /* conventional regime at 40 m/s: positive antisymmetric TE rolls right */
+    double a, bte, ble;
+    saw_sim_trim_at(sim, 40, &a, &bte, &ble);
+    cr_expect_gt(bte, 0);
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+    saw_table_free(t);
+}
+
+Test(sim_paper, dryden_gusts_enter_and_depend_only_on_seed_and_run, .timeout = 240)
+{
+    saw_table *t = coarse_table(NULL);
+    saw_scenario sc;
+    saw_error err = {0};
+    char *text = NULL;
+    {
+        FILE *f = fopen("tables/paper.ini", "r");
+        cr_assert_not_null(f);
+        static char buf[16384];
+        size_t n = fread(buf, 1, sizeof buf - 1, f);
+        fclose(f);
+        buf[n] = 0;
+        char *p = strstr(buf, "intensity = none");
+        cr_assert_not_null(p);
+        memcpy(p, "intensity = mode", 16); /* keep the length: "moderate" needs 4 more */
+        static char buf2[16500];
+        snprintf(buf2, sizeof buf2, "%.*sintensity = moderate%s", (int)(p - buf), buf, p + 16);
+        text = buf2;
+    }
+    cr_assert_eq(saw_scenario_parse(&sc, text, "paper-moderate.ini", &err), SAW_OK, "%s",
+                 err.msg);
+    cr_assert_gt(sc.w20_m_s, 0);
+    saw_sim_options o;
+    saw_sim_options_default(&o);
+    o.table = t;
+    saw_sim *sim;
+    cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+    size_t nr = saw_sim_trace_rows(&sc);
+    double *a = calloc(nr * SAW_SIM_NCOL, sizeof(double));
+    double *b = calloc(nr * SAW_SIM_NCOL, sizeof(double));
+    saw_sim_trace ta = {a, nr, 0, 0}, tb = {b, nr, 0, 0};
+    saw_sim_metrics m1, m2;
+    cr_assert_eq(saw_sim_run(sim, 5, 3, NULL, &ta, &m1, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_sim_run(sim, 5, 3, NULL, &tb, &m2, &err), SAW_OK, "%s", err.msg);
+    cr_expect_eq(memcmp(a, b, nr * SAW_SIM_NCOL * sizeof(double)), 0, "same seed, same run");
+    cr_assert_eq(saw_sim_run(sim, 5, 4, NULL, &tb, &m2, &err), SAW_OK, "%s", err.msg);
+    double su = 0, sp = 0, dp = 0;
+    for (size_t i = 0; i < nr; i++) {
+        su += a[i * SAW_SIM_NCOL + SAW_SIM_C_UG] * a[i * SAW_SIM_NCOL + SAW_SIM_C_UG];
+        sp += a[i * SAW_SIM_NCOL + SAW_SIM_C_PG] * a[i * SAW_SIM_NCOL + SAW_SIM_C_PG];
+        double d = a[i * SAW_SIM_NCOL + SAW_SIM_C_P] - b[i * SAW_SIM_NCOL + SAW_SIM_C_P];
+        dp += d * d;
+    }
+    cr_expect_gt(su, 0, "u_g recorded");
+    cr_expect_gt(sp, 0, "p_g recorded");
+    cr_expect_gt(dp, 0, "another run index, other gusts, another p(t)");
+    /* gusts disturb tracking: the RMS error grows over the calm run */
+    saw_sim_metrics calm;
+    double vr;
+    paper_run(t, SAW_STRAT_ALLOCATE, &calm, &vr);
+    cr_log_info("RMS error calm %.3f, moderate turbulence %.3f deg/s\n", calm.rms_err_deg_s,
+                m1.rms_err_deg_s);
+    cr_expect_gt(m1.rms_err_deg_s, calm.rms_err_deg_s);
+    free(a);
+    free(b);
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+    saw_table_free(t);
+}
+
+Test(sim_paper, direct_solves_agree_with_the_table, .timeout = 300)
+{
+    saw_wing w;
+    saw_table *t = coarse_table(&w);
+    /* a short piece of the schedule across the reversal speed, coarse step: direct solves
+     * cost ~0.1-1 ms each */
+    const char *text = "[sim]\ndt_s = 0.01\nduration_s = 3\nstrategy = allocate\n"
+                       "[trim]\ndv_m_s = 1\n"
+                       "[speed]\ninitial_m_s = 52\n"
+                       "[segment.1]\nkind = ramp\nspeed_m_s = 64\nduration_s = 3\n"
+                       "[reference.1]\nkind = square\nt_s = 0\nduration_s = 3\n"
+                       "amplitude_deg_s = 2\nperiod_s = 1.5\n"
+                       "[controller]\nkp_per_s = 30\nki_per_s2 = 150\n";
+    saw_scenario sc;
+    saw_error err = {0};
+    cr_assert_eq(saw_scenario_parse(&sc, text, "short.ini", &err), SAW_OK, "%s", err.msg);
+    size_t nr = saw_sim_trace_rows(&sc);
+    double *rows[2];
+    saw_sim_metrics m[2];
+    saw_direct *d = NULL;
+    for (int k = 0; k < 2; k++) {
+        saw_sim_options o;
+        saw_sim_options_default(&o);
+        saw_sim_aero da;
+        if (k == 0) {
+            o.table = t;
+        } else {
+            cr_assert_eq(saw_direct_create(&d, &w, &da, &err), SAW_OK, "%s", err.msg);
+            o.aero = &da;
+            o.aero_mode = SAW_AEROMODE_DIRECT;
+        }
+        saw_sim *sim;
+        cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+        rows[k] = calloc(nr * SAW_SIM_NCOL, sizeof(double));
+        saw_sim_trace tr = {rows[k], nr, 0, 0};
+        cr_assert_eq(saw_sim_run(sim, 1, 0, NULL, &tr, &m[k], &err), SAW_OK, "%s", err.msg);
+        saw_sim_free(sim);
+    }
+    double dp2 = 0, dmax = 0, dd2 = 0;
+    for (size_t i = 0; i < nr; i++) {
+        double dp = rows[0][i * SAW_SIM_NCOL + SAW_SIM_C_P] - rows[1][i * SAW_SIM_NCOL + SAW_SIM_C_P];
+        double dd = rows[0][i * SAW_SIM_NCOL + SAW_SIM_C_TEF_L] -
+                    rows[1][i * SAW_SIM_NCOL + SAW_SIM_C_TEF_L];
+        dp2 += dp * dp;
+        dd2 += dd * dd;
+        dmax = fmax(dmax, fabs(dp));
+    }
+    double rms = sqrt(dp2 / nr), rmsd = sqrt(dd2 / nr);
+    cr_log_info("table vs direct: p RMS %.4f deg/s (%.2f %% of 2 deg/s), max %.4f deg/s; "
+                "TE RMS %.4f deg; direct solves %llu\n",
+                rms, 100 * rms / 2, dmax, rmsd, (unsigned long long)m[1].lookups);
+    /* the coarse table (TE every 2 deg, V every 3 m/s) against the solver: 2 % of the
+     * reference amplitude in RMS */
+    cr_expect_lt(rms, 0.04, "p RMS difference %g deg/s", rms);
+    cr_expect_lt(fabs(m[0].v_rev_m_s - m[1].v_rev_m_s), 0.5, "V_rev table %g, direct %g",
+                 m[0].v_rev_m_s, m[1].v_rev_m_s);
+    free(rows[0]);
+    free(rows[1]);
+    saw_direct_free(d);
+    saw_config_free(&w);
+    saw_scenario_free(&sc);
+    saw_table_free(t);
+}
