@@ -734,3 +734,39 @@ Test(aero_programs, curves_fig3_flat_at_critical_fig4_crosses_at_reversal)
     cr_assert(fabs(vz - vr) < 1.0, "TE rolling moment crosses zero at %g, reversal at %g", vz, vr);
     cr_assert(rows[0][1] < 0 && rows[n - 1][1] > 0, "L = M_left - M_right: right TE down rolls left below reversal");
 }
+
+Test(aero_programs, solve_stations_csv_and_json)
+{
+    char out[8192], args[512], path[256];
+    snprintf(path, sizeof path, "build/test_aero_st.%d.csv", (int)getpid());
+    snprintf(args, sizeof args,
+             "solve --tef-deg 5 --lef-deg -5 --alpha-deg 3 --speed-m-s 50 --p-rad-s 0.2 --stations %s --json", path);
+    cr_assert_eq(run_gen(args, out, sizeof out), 0, "%s", out);
+    cr_assert(strstr(out, "\"status\": \"converged\""), "%s", out);
+    const double lift = json_get(out, "lift_N");
+    FILE *f = fopen(path, "r");
+    cr_assert(f);
+    char line[512];
+    cr_assert(fgets(line, sizeof line, f));
+    cr_assert_str_eq(line, "s_m,y_m,w_m,theta_deg,alpha_n_deg,cl,lift_N_m\n");
+    int n = 0;
+    double sum = 0.0, s_prev = -1.0, w_prev = -1.0;
+    while (fgets(line, sizeof line, f)) {
+        double v[7];
+        cr_assert_eq(sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6]), 7);
+        cr_assert(v[0] > s_prev && v[2] > w_prev, "stations ordered root to tip, deflection growing");
+        s_prev = v[0], w_prev = v[2];
+        sum += v[6];
+        n++;
+    }
+    fclose(f);
+    remove(path);
+    /* equal beams: lift = sum N_e cos(phi_e) l_e, cos(phi) > 0.998 here */
+    saw_wing w;
+    saw_error err;
+    cr_assert_eq(saw_config_load(&w, "tables/default.ini", &err), SAW_OK, "%s", err.msg);
+    const double le = saw_config_section_length(&w);
+    cr_assert_eq(n, w.n_sections);
+    saw_config_free(&w);
+    cr_assert(fabs(sum * le / lift - 1.0) < 3e-3, "%g vs %g", sum * le, lift);
+}
