@@ -1,0 +1,108 @@
+/* bench_sweep.c -- the default grid (tables/default.ini) swept with 1 and 2 threads: points,
+ * wall time, points per second, the 2-thread speedup, and the fraction of time in each
+ * stage (model, section factoring, Newton solves, HDF5 write). Targets (issue 5): the
+ * default grid in under 30 s with 2 threads, a 2-thread speedup of at least 1.8. Also the
+ * serial shared-prepare variant (every pair's sections factored up front, shared) for
+ * comparison, and the mean Newton iterations with and without warm starts. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "saw/cli.h"
+#include "saw/config.h"
+#include "saw/sweep.h"
+
+typedef struct figures {
+    double wall_s, solve_s, write_s, stage[SAW_SWEEP_NSTAGES];
+    double section_s, assembly_s, factor_s; /* summed over threads */
+    double mean_iter;
+    long points, bad;
+} figures;
+
+static int sweep(const saw_wing *w, int threads, int warm, int shared, int write, figures *f)
+{
+    saw_sweep_options o;
+    saw_sweep_options_default(&o);
+    o.threads = threads;
+    o.warm_start = warm;
+    o.shared_prepare = shared;
+    o.timing = 1;
+    saw_sweep_result r;
+    saw_error e;
+    if (saw_sweep_run(w, &o, &r, &e) != SAW_OK) {
+        fprintf(stderr, "bench_sweep: %s\n", e.msg);
+        return 1;
+    }
+    if (write) {
+        char path[256];
+        snprintf(path, sizeof path, "build/bench_sweep.%ld.h5", (long)getpid());
+        if (saw_sweep_write_result(path, w, &r, NULL, &e) != SAW_OK) {
+            fprintf(stderr, "bench_sweep: %s\n", e.msg);
+            saw_sweep_result_free(&r);
+            return 1;
+        }
+        remove(path);
+    }
+    memset(f, 0, sizeof *f);
+    for (int s = 0; s < SAW_SWEEP_NSTAGES; s++)
+        f->stage[s] = r.stage_s[s];
+    f->wall_s = r.wall_time_s + r.stage_s[SAW_SWEEP_STAGE_WRITE];
+    f->section_s = r.aero.section_s;
+    f->assembly_s = r.aero.assembly_s;
+    f->factor_s = r.aero.factor_s;
+    f->points = r.n_points;
+    f->bad = r.n_points - r.count[SAW_AERO_CONVERGED];
+    double it = 0;
+    for (long i = 0; i < r.n_points; i++)
+        it += r.iterations[i];
+    f->mean_iter = it / (double)r.n_points;
+    saw_sweep_result_free(&r);
+    return 0;
+}
+
+static void print(const char *label, const figures *f)
+{
+    double w = f->wall_s;
+    printf("%-28s %7ld points  %7.2f s  %8.0f points/s  (model %4.1f%%, sections+prepare "
+           "%4.1f%%, solve %4.1f%%, write %4.1f%%)\n",
+           label, f->points, w, (double)f->points / w, 100 * f->stage[SAW_SWEEP_STAGE_MODEL] / w,
+           100 * f->stage[SAW_SWEEP_STAGE_PREPARE] / w, 100 * f->stage[SAW_SWEEP_STAGE_SOLVE] / w,
+           100 * f->stage[SAW_SWEEP_STAGE_WRITE] / w);
+}
+
+int main(void)
+{
+    printf("bench_sweep: %ld cores online\n", sysconf(_SC_NPROCESSORS_ONLN));
+    saw_wing w;
+    saw_error e;
+    if (saw_config_load(&w, "tables/default.ini", &e) != SAW_OK) {
+        fprintf(stderr, "bench_sweep: %s\n", e.msg);
+        return 1;
+    }
+    printf("grid: tef %s (%d), lef %s (%d), alpha %s (%d), V %s (%d)\n", w.tef_deg.spec,
+           w.tef_deg.n, w.lef_deg.spec, w.lef_deg.n, w.alpha_deg.spec, w.alpha_deg.n,
+           w.speed_m_s.spec, w.speed_m_s.n);
+    figures f1, f2, fs1, fs2, fc;
+    if (sweep(&w, 1, 1, 0, 1, &f1) || sweep(&w, 2, 1, 0, 1, &f2) || sweep(&w, 1, 1, 1, 0, &fs1) ||
+        sweep(&w, 2, 1, 1, 0, &fs2) || sweep(&w, 2, 0, 0, 0, &fc))
+        return 1;
+    print("1 thread", &f1);
+    print("2 threads", &f2);
+    printf("speedup with 2 threads: %.2f (target >= 1.8); 2-thread wall %.2f s (target < 30 s)\n",
+           f1.wall_s / f2.wall_s, f2.wall_s);
+    double cpu = f1.section_s + f1.assembly_s + f1.factor_s;
+    printf("inside the 1-thread solves (aero timing): section loads %.1f%%, assembly %.1f%%, "
+           "LU factor/solve %.1f%% of %.2f s timed\n",
+           100 * f1.section_s / cpu, 100 * f1.assembly_s / cpu, 100 * f1.factor_s / cpu, cpu);
+    print("shared prepare, 1 thread", &fs1);
+    print("shared prepare, 2 threads", &fs2);
+    printf("shared-prepare speedup: %.2f (its serial factoring stage caps it)\n",
+           fs1.wall_s / fs2.wall_s);
+    printf("mean Newton iterations: %.2f warm-started along speed, %.2f cold (2-thread wall "
+           "%.2f s cold)\n",
+           f2.mean_iter, fc.mean_iter, fc.wall_s);
+    printf("points not converged / diverged / stalled: %ld\n", f2.bad);
+    saw_config_free(&w);
+    return 0;
+}
