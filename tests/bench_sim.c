@@ -1,0 +1,195 @@
+/*
+ * bench_sim.c -- closed-loop simulation timings (issue 6 "Must show"):
+ *   ns per closed-loop RK4 step (table aero, 8 lookups per step),
+ *   wall time of the 50 s paper run at dt = 1 ms (target <= 20 ms),
+ *   the same with aero once per step (sim.aero_eval = step),
+ *   direct solves per step and the speedup of the table over direct on the same run.
+ * Table: $SAW_BENCH_TABLE, else tables/default.h5, else a coarse default-wing table
+ * generated into $SAW_BIN (as in test_sim). Best of several repetitions (other processes
+ * share the machine). Prints the core count.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "saw/cli.h"
+#include "saw/config.h"
+#include "saw/direct.h"
+#include "saw/scenario.h"
+#include "saw/sim.h"
+#include "saw/sweep.h"
+#include "saw/table.h"
+
+static int die(const saw_error *e)
+{
+    fprintf(stderr, "bench_sim: %s\n", e->msg);
+    return 1;
+}
+
+static int get_table(saw_table **t, saw_error *err, char *which, size_t n)
+{
+    const char *env = getenv("SAW_BENCH_TABLE");
+    if (env && saw_table_load(t, env, NULL, err) == SAW_OK) {
+        snprintf(which, n, "%s", env);
+        return SAW_OK;
+    }
+    if (saw_table_load(t, "tables/default.h5", NULL, err) == SAW_OK) {
+        snprintf(which, n, "tables/default.h5");
+        return SAW_OK;
+    }
+    const char *dir = getenv("SAW_BIN");
+    char path[1024];
+    snprintf(path, sizeof path, "%s/test_sim_coarse.h5", dir && *dir ? dir : "/tmp");
+    snprintf(which, n, "%s (coarse default wing)", path);
+    if (saw_table_load(t, path, NULL, err) == SAW_OK)
+        return SAW_OK;
+    saw_wing w;
+    int rc = saw_config_load(&w, "tables/default.ini", err);
+    if (rc)
+        return rc;
+    const char *g[4] = {"-10:2:10", "-10:5:10", "-2:1:6", "33:3:81"};
+    saw_axis *ax[4] = {&w.tef_deg, &w.lef_deg, &w.alpha_deg, &w.speed_m_s};
+    for (int i = 0; i < 4; i++)
+        if ((rc = saw_config_parse_axis(ax[i], g[i], "grid", err)))
+            return rc;
+    saw_sweep_options o;
+    saw_sweep_options_default(&o);
+    saw_sweep_result res;
+    if ((rc = saw_sweep_run(&w, &o, &res, err)))
+        return rc;
+    rc = saw_sweep_write_result(path, &w, &res, NULL, err);
+    saw_sweep_result_free(&res);
+    saw_config_free(&w);
+    if (rc)
+        return rc;
+    return saw_table_load(t, path, NULL, err);
+}
+
+/* Best wall time [s] of reps runs of sim. */
+static double best_run(saw_sim *sim, int reps, saw_sim_metrics *m, saw_error *err, int *rc)
+{
+    double best = INFINITY;
+    for (int r = 0; r < reps; r++) {
+        double t0 = saw_cli_now();
+        *rc = saw_sim_run(sim, 1, 0, NULL, NULL, m, err);
+        double dt = saw_cli_now() - t0;
+        if (*rc)
+            return NAN;
+        if (dt < best)
+            best = dt;
+    }
+    return best;
+}
+
+int main(void)
+{
+    saw_error err = {0};
+    saw_table *t = NULL;
+    char which[1200];
+    printf("cores: %ld\n", sysconf(_SC_NPROCESSORS_ONLN));
+    if (get_table(&t, &err, which, sizeof which))
+        return die(&err);
+    printf("table: %s\n", which);
+
+    saw_scenario sc;
+    if (saw_scenario_load(&sc, "tables/paper.ini", &err))
+        return die(&err);
+    int rc = 0;
+    saw_sim_metrics m;
+    const char *strat[] = {"allocate", "te-reversal"};
+    for (int k = 0; k < 2; k++) {
+        saw_sim_options o;
+        saw_sim_options_default(&o);
+        o.table = t;
+        o.strategy = saw_scenario_strategy_parse(strat[k]);
+        saw_sim *sim;
+        double t0 = saw_cli_now();
+        if (saw_sim_create(&sim, &sc, &o, &err))
+            return die(&err);
+        double tc = saw_cli_now() - t0;
+        double best = best_run(sim, 15, &m, &err, &rc);
+        if (rc)
+            return die(&err);
+        printf("paper run (50 s, dt 1 ms, %s, aero per RK4 stage): %.2f ms best of 15 "
+               "(target <= 20 ms), %.1f ns per step, %.1f ns per lookup-step share; create "
+               "(trim curve) %.2f ms\n",
+               strat[k], 1e3 * best, 1e9 * best / m.steps,
+               1e9 * best / (double)m.lookups, 1e3 * tc);
+        saw_sim_free(sim);
+    }
+    /* aero once per step with its sensitivities */
+    saw_scenario sc1 = sc;
+    sc1.aero_eval = SAW_EVAL_STEP;
+    {
+        saw_sim_options o;
+        saw_sim_options_default(&o);
+        o.table = t;
+        saw_sim *sim;
+        if (saw_sim_create(&sim, &sc1, &o, &err))
+            return die(&err);
+        double best = best_run(sim, 15, &m, &err, &rc);
+        if (rc)
+            return die(&err);
+        printf("paper run, aero once per step: %.2f ms, %.1f ns per step (%llu lookups)\n",
+               1e3 * best, 1e9 * best / m.steps, (unsigned long long)m.lookups);
+        saw_sim_free(sim);
+    }
+
+    /* direct vs table on the same short run (the direct one is slow) */
+    const char *text = "[sim]\ndt_s = 0.01\nduration_s = 2\nstrategy = allocate\n"
+                       "aero_eval = step\n[trim]\ndv_m_s = 1\n"
+                       "[speed]\ninitial_m_s = 52\n"
+                       "[segment.1]\nkind = ramp\nspeed_m_s = 60\nduration_s = 2\n"
+                       "[reference.1]\nkind = square\nt_s = 0\nduration_s = 2\n"
+                       "amplitude_deg_s = 2\nperiod_s = 1\n"
+                       "[controller]\nkp_per_s = 30\nki_per_s2 = 150\n";
+    saw_scenario ss;
+    if (saw_scenario_parse(&ss, text, "short.ini", &err))
+        return die(&err);
+    saw_wing w;
+    if (saw_config_load(&w, "tables/default.ini", &err))
+        return die(&err);
+    double tt, td;
+    uint64_t nsolve = 0;
+    {
+        saw_sim_options o;
+        saw_sim_options_default(&o);
+        o.table = t;
+        saw_sim *sim;
+        if (saw_sim_create(&sim, &ss, &o, &err))
+            return die(&err);
+        tt = best_run(sim, 50, &m, &err, &rc);
+        if (rc)
+            return die(&err);
+        saw_sim_free(sim);
+    }
+    {
+        saw_direct *d;
+        saw_sim_aero da;
+        if (saw_direct_create(&d, &w, &da, &err))
+            return die(&err);
+        saw_sim_options o;
+        saw_sim_options_default(&o);
+        o.aero = &da;
+        o.aero_mode = SAW_AEROMODE_DIRECT;
+        saw_sim *sim;
+        if (saw_sim_create(&sim, &ss, &o, &err))
+            return die(&err);
+        td = best_run(sim, 1, &m, &err, &rc);
+        if (rc)
+            return die(&err);
+        nsolve = saw_direct_solves(d, NULL);
+        saw_sim_free(sim);
+        saw_direct_free(d);
+    }
+    printf("short run (2 s, dt 10 ms, aero once per step): table %.3f ms, direct %.1f ms "
+           "(%llu solves, %.2f ms per solve): table is %.0fx faster\n",
+           1e3 * tt, 1e3 * td, (unsigned long long)nsolve, 1e3 * td / (double)nsolve, td / tt);
+    saw_config_free(&w);
+    saw_scenario_free(&ss);
+    saw_scenario_free(&sc);
+    saw_table_free(t);
+    return 0;
+}
