@@ -2,18 +2,28 @@
  * section.c -- 2-D section aerodynamics (see saw/section.h, DESIGN.md §4).
  *
  * Geometry: the base contour is re-panelled (airfoil.c), then the TE and LE surfaces are
- * deflected by a map of the plane (below), then the linear-vorticity panel method of
- * Katz & Plotkin, "Low-Speed Aerodynamics" 2nd ed. §11.4 is factored once:
+ * deflected by a map of the plane (below), then the linear-vorticity panel method in the
+ * stream-function form of XFOIL (Drela, "XFOIL: an analysis and design system for low
+ * Reynolds number airfoils", 1989, §2; cf. Katz & Plotkin, "Low-Speed Aerodynamics" §11.4)
+ * is factored once:
  *
  *   nodes P_0..P_n (upper TE -> LE -> lower TE, counter-clockwise), panels j = P_j P_{j+1};
  *   vortex strength gamma linear on each panel between nodal values g_j (counter-clockwise
- *   positive); zero normal velocity at every panel mid-point (n equations) and the Kutta
- *   condition g_0 + g_n = 0 (K&P eq. 11.48): an (n+1) x (n+1) system, factored with
- *   LAPACKE_dgetrf and solved for the freestreams (1, 0) and (0, 1): g = cos a g0 + sin a g90.
+ *   positive); the contour is a streamline, psi(P_i) = Psi_0 at every node, with the
+ *   unknown constant Psi_0, and the Kutta condition g_0 + g_n = 0: n + 2 equations. At a
+ *   sharp TE the equations of nodes 0 and n coincide; node n's is replaced by zero velocity
+ *   along the TE bisector just inside the TE (XFOIL's GGCALC). Factored with
+ *   LAPACKE_dgetrf and solved for the freestreams (1, 0) and (0, 1):
+ *   g = cos a g0 + sin a g90.
  *
- * With the normal-velocity condition met on the closed contour the flow inside the body is
- * at rest, so the outer surface speed along the contour direction is the local vortex
- * strength: Cp_j = 1 - g_j^2 at the nodes (K&P §11.4, "Q_t = gamma").
+ * (A Neumann version -- zero normal velocity at panel mid-points, K&P §11.4 -- was tried
+ * first: it converges at the same order on smooth sections but leaves a nearly free
+ * g_0 = -g_n mode at the TE that small TE panels and hinge corners excite, spoiling Cm.)
+ *
+ * With the stream function constant on the closed contour the flow inside the body is at
+ * rest, so the outer surface speed along the contour direction is the local vortex
+ * strength: Cp_j = 1 - g_j^2 at the nodes. A blunt (open) TE is left open: its base is not
+ * a panel (NACA 0012: the 0.25% c blunt TE and the closed one differ in Cl by 0.16%).
  *
  * Loads (per unit chord, chord = 1, V = 1):
  *   Cl   = 2 Gamma_cw = -2 sum_j l_j (g_j + g_{j+1})/2         Kutta-Joukowski, linear in g
@@ -324,21 +334,15 @@ done:
  * Theta = atan2(z, x - l) - atan2(z, x), L = ln(r1/r2) (K&P eqs. 10.72-10.73 in closed form):
  *   u_a = -[Theta - (x Theta - z L)/l] / 2pi,  u_b = -(x Theta - z L) / (2 pi l)
  *   w_a =  [L - (x L - l + z Theta)/l] / 2pi,  w_b =  (x L - l + z Theta) / (2 pi l)
- * self = 1: (px, py) is the panel's own mid-point (L = 0; Theta drops out of w). */
+ * (px, py) must not lie on the panel. */
 static void panel_coef(double ax, double ay, double bx, double by, double px, double py,
-                       double nx, double ny, int self, double *ca, double *cb)
+                       double nx, double ny, double *ca, double *cb)
 {
     double l = hypot(bx - ax, by - ay), tx = (bx - ax) / l, ty = (by - ay) / l;
     double rx = px - ax, ry = py - ay;
     double x = rx * tx + ry * ty, z = -rx * ty + ry * tx;
-    double L, Th;
-    if (self) {
-        x = 0.5 * l, z = 0.0, L = 0.0, Th = PI;
-    } else {
-        double r1 = hypot(rx, ry), r2 = hypot(px - bx, py - by);
-        L = log(r1 / r2);
-        Th = atan2(z, x - l) - atan2(z, x);
-    }
+    double r1 = hypot(rx, ry), r2 = hypot(px - bx, py - by);
+    double L = log(r1 / r2), Th = atan2(z, x - l) - atan2(z, x);
     double inv = 1.0 / (2.0 * PI);
     double ub = -(x * Th - z * L) / l * inv, ua = -Th * inv - ub;
     double wb = (x * L - l + z * Th) / l * inv, wa = L * inv - wb;
@@ -348,35 +352,95 @@ static void panel_coef(double ax, double ay, double bx, double by, double px, do
     *cb = ub * tn + wb * zn;
 }
 
-/* Assemble the (n+1)^2 column-major system for nodes x, y (n panels). */
-static void assemble(int n, const double *x, const double *y, double *A)
+/* Stream function at (px, py) of panel A B with linear vortex strength ga at A, gb at B
+ * (counter-clockwise positive): psi = pa ga + pb gb. From psi = -(1/2pi) int gamma ln r:
+ *   I0 = int_0^l ln r = (l - x) ln r2 + x ln r1 - l + z Theta,
+ *   I1 = int_0^l xi ln r = x I0 + (r2^2 ln r2 - r1^2 ln r1)/2 - (l^2 - 2 l x)/4,
+ *   pa = -(I0 - I1/l) / 2pi,  pb = -(I1/l) / 2pi   (XFOIL's PSILIN, Drela 1989),
+ * with the limits r ln r -> 0 at the panel's own end nodes. */
+static void panel_psi(double ax, double ay, double bx, double by, double px, double py,
+                      double *pa, double *pb)
 {
-    int N = n + 1;
-    memset(A, 0, (size_t)N * N * sizeof *A);
-    for (int i = 0; i < n; i++) {
-        double l = hypot(x[i + 1] - x[i], y[i + 1] - y[i]);
-        double nx = (y[i + 1] - y[i]) / l, ny = -(x[i + 1] - x[i]) / l; /* outward */
-        double px = 0.5 * (x[i] + x[i + 1]), py = 0.5 * (y[i] + y[i + 1]);
-        for (int j = 0; j < n; j++) {
-            double ca, cb;
-            panel_coef(x[j], y[j], x[j + 1], y[j + 1], px, py, nx, ny, i == j, &ca, &cb);
-            A[i + (size_t)j * N] += ca;
-            A[i + (size_t)(j + 1) * N] += cb;
-        }
-    }
-    A[n + 0 * (size_t)N] = 1.0; /* Kutta: g_0 + g_n = 0 */
-    A[n + (size_t)n * N] = 1.0;
+    double l = hypot(bx - ax, by - ay), tx = (bx - ax) / l, ty = (by - ay) / l;
+    double rx = px - ax, ry = py - ay;
+    double x = rx * tx + ry * ty, z = -rx * ty + ry * tx;
+    double r1 = hypot(rx, ry), r2 = hypot(px - bx, py - by);
+    double lr1 = r1 > 0 ? log(r1) : 0.0, lr2 = r2 > 0 ? log(r2) : 0.0;
+    double zTh = z != 0.0 ? z * (atan2(z, x - l) - atan2(z, x)) : 0.0;
+    double I0 = (l - x) * lr2 + x * lr1 - l + zTh;
+    double I1 = x * I0 + 0.5 * (r2 * r2 * lr2 - r1 * r1 * lr1) - 0.25 * (l * l - 2 * l * x);
+    double inv = 1.0 / (2.0 * PI);
+    *pa = -(I0 - I1 / l) * inv;
+    *pb = -(I1 / l) * inv;
 }
 
-/* Right-hand side -V.n_i for the freestream (vx, vy); 0 for the Kutta row. */
+/* The TE: sharp when its gap is below 1e-4 chord (then nodes 0 and n give the same
+ * stream-function equation, and row n is replaced, as in XFOIL's GGCALC, by zero velocity
+ * along the TE bisector at an interior point 0.1 panel inside the TE). */
+typedef struct te_info {
+    int sharp;
+    double px, py; /* interior point on the bisector */
+    double bx, by; /* unit bisector, pointing into the body */
+} te_info;
+
+static te_info te_geometry(int n, const double *x, const double *y)
+{
+    te_info t;
+    double gap = hypot(x[0] - x[n], y[0] - y[n]);
+    double l1 = hypot(x[1] - x[0], y[1] - y[0]), l2 = hypot(x[n - 1] - x[n], y[n - 1] - y[n]);
+    double t1x = (x[1] - x[0]) / l1, t1y = (y[1] - y[0]) / l1;
+    double t2x = (x[n - 1] - x[n]) / l2, t2y = (y[n - 1] - y[n]) / l2;
+    double bx = t1x + t2x, by = t1y + t2y, bl = hypot(bx, by);
+    t.sharp = gap < 1e-4;
+    t.bx = bx / bl, t.by = by / bl;
+    double d = 0.1 * (l1 < l2 ? l1 : l2);
+    t.px = 0.5 * (x[0] + x[n]) + d * t.bx;
+    t.py = 0.5 * (y[0] + y[n]) + d * t.by;
+    return t;
+}
+
+/* Assemble the (n+2)^2 column-major system of the stream-function formulation (XFOIL):
+ * unknowns g_0..g_n and the body's stream function Psi_0 (column n+1);
+ *   rows 0..n:  sum_j psi_ij g_j - Psi_0 = -psi_inf(x_i, y_i)   (the contour a streamline)
+ *   row n+1:    g_0 + g_n = 0                                     (Kutta)
+ *   sharp TE:   row n := velocity along the TE bisector at the interior point = -V.b. */
+static void assemble(int n, const double *x, const double *y, double *A)
+{
+    int M = n + 2;
+    te_info te = te_geometry(n, x, y);
+    memset(A, 0, (size_t)M * M * sizeof *A);
+    for (int i = 0; i <= n; i++) {
+        if (i == n && te.sharp)
+            continue;
+        for (int j = 0; j < n; j++) {
+            double pa, pb;
+            panel_psi(x[j], y[j], x[j + 1], y[j + 1], x[i], y[i], &pa, &pb);
+            A[i + (size_t)j * M] += pa;
+            A[i + (size_t)(j + 1) * M] += pb;
+        }
+        A[i + (size_t)(n + 1) * M] = -1.0;
+    }
+    if (te.sharp) {
+        for (int j = 0; j < n; j++) {
+            double ca, cb;
+            panel_coef(x[j], y[j], x[j + 1], y[j + 1], te.px, te.py, te.bx, te.by, &ca, &cb);
+            A[n + (size_t)j * M] += ca;
+            A[n + (size_t)(j + 1) * M] += cb;
+        }
+    }
+    A[(n + 1) + 0 * (size_t)M] = 1.0; /* Kutta: g_0 + g_n = 0 */
+    A[(n + 1) + (size_t)n * M] = 1.0;
+}
+
+/* Right-hand side for the freestream (vx, vy): psi_inf = vx y - vy x. */
 static void rhs(int n, const double *x, const double *y, double vx, double vy, double *b)
 {
-    for (int i = 0; i < n; i++) {
-        double l = hypot(x[i + 1] - x[i], y[i + 1] - y[i]);
-        double nx = (y[i + 1] - y[i]) / l, ny = -(x[i + 1] - x[i]) / l;
-        b[i] = -(vx * nx + vy * ny);
-    }
-    b[n] = 0.0;
+    te_info te = te_geometry(n, x, y);
+    for (int i = 0; i <= n; i++)
+        b[i] = -(vx * y[i] - vy * x[i]);
+    if (te.sharp)
+        b[n] = -(vx * te.bx + vy * te.by);
+    b[n + 1] = 0.0;
 }
 
 /* Kutta-Joukowski lift of nodal strengths g: Cl = -2 sum l_j (g_j + g_{j+1}) / 2. */
@@ -525,9 +589,9 @@ int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_sec
         pts_free(&p);
         return rc;
     }
-    int n = p.n - 1, N = n + 1;
+    int n = p.n - 1, N = n + 1, M = n + 2;
     saw_section *s = calloc(1, sizeof *s);
-    double *A = malloc((size_t)N * N * sizeof *A), *b = malloc((size_t)3 * N * sizeof *b);
+    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)3 * M * sizeof *b);
     if (s)
         s->x = malloc((size_t)4 * N * sizeof *s->x);
     if (!s || !A || !b || !s->x) {
@@ -543,14 +607,14 @@ int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_sec
     pts_free(&p);
     assemble(n, s->x, s->y, A);
     rhs(n, s->x, s->y, 1.0, 0.0, b);
-    rhs(n, s->x, s->y, 0.0, 1.0, b + N);
-    rc = solve(N, A, b, 2, err);
+    rhs(n, s->x, s->y, 0.0, 1.0, b + M);
+    rc = solve(M, A, b, 2, err);
     if (rc) {
         free(A), free(b), saw_section_free(s);
         return rc;
     }
     memcpy(s->g0, b, (size_t)N * sizeof *b);
-    memcpy(s->g90, b + N, (size_t)N * sizeof *b);
+    memcpy(s->g90, b + M, (size_t)N * sizeof *b);
     s->cl0 = lift(n, s->x, s->y, s->g0);
     s->cl90 = lift(n, s->x, s->y, s->g90);
     /* Cp = 1 - (c g0 + s g90)^2 = c^2 (1 - g0^2) - 2cs g0 g90 + s^2 (1 - g90^2) */
@@ -631,8 +695,8 @@ void saw_section_cp_nodes(const saw_section *s, double alpha_rad, double *cp)
 int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_c,
                             saw_section_coef *out, saw_error *err)
 {
-    int n = s->n, N = n + 1;
-    double *A = malloc((size_t)N * N * sizeof *A), *b = malloc((size_t)4 * N * sizeof *b);
+    int n = s->n, N = n + 1, M = n + 2;
+    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)4 * M * sizeof *b);
     if (!A || !b) {
         free(A), free(b);
         return saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
@@ -640,11 +704,11 @@ int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_
     double c = cos(alpha_rad), sn = sin(alpha_rad);
     assemble(n, s->x, s->y, A);
     rhs(n, s->x, s->y, c, sn, b);       /* freestream at alpha */
-    rhs(n, s->x, s->y, -sn, c, b + N);  /* its alpha-derivative */
-    int rc = solve(N, A, b, 2, err);
+    rhs(n, s->x, s->y, -sn, c, b + M);  /* its alpha-derivative */
+    int rc = solve(M, A, b, 2, err);
     if (rc == SAW_OK) {
-        const double *g = b, *g_a = b + N;
-        double *f = b + 2 * N, *f_a = b + 3 * N, cn, cm, cn_a, cm_a;
+        const double *g = b, *g_a = b + M;
+        double *f = b + 2 * M, *f_a = b + 3 * M, cn, cm, cn_a, cm_a;
         for (int i = 0; i < N; i++) {
             f[i] = 1.0 - g[i] * g[i];
             f_a[i] = -2.0 * g[i] * g_a[i];
