@@ -211,6 +211,10 @@ int saw_gen_cmd_curves(int argc, char **argv)
     if (!rc) {
         rc = saw_cli_out_open(&o, out, &err);
         opened = !rc;
+        if (rc) { /* an output path that cannot be created is bad input */
+            status = 2;
+            goto done;
+        }
     }
     if (!rc) {
         fprintf(o.fp, "# saw-gen curves --figure %d --config %s\n", figure, cfg);
