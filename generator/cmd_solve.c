@@ -78,21 +78,23 @@ static void json_num(FILE *f, const char *key, double v, int last)
         fprintf(f, "  \"%s\": null%s\n", key, last ? "" : ",");
 }
 
+/* Returns the exit status: 0, 2 when the file cannot be created (bad input), 1 when
+ * writing fails. */
 static int write_stations(const char *path, const saw_aero_station *st, int n, saw_error *err)
 {
     saw_cli_out o;
-    int rc = saw_cli_out_open(&o, path, err);
-    if (rc)
-        return rc;
+    if (saw_cli_out_open(&o, path, err))
+        return 2;
     fprintf(o.fp, "s_m,y_m,w_m,theta_deg,alpha_n_deg,cl,lift_N_m\n");
     for (int e = 0; e < n; e++)
         fprintf(o.fp, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", st[e].s_m, st[e].y_m, st[e].w_m,
                 st[e].theta_deg, st[e].alpha_n_deg, st[e].cl, st[e].lift_N_m);
     if (ferror(o.fp)) {
         saw_cli_out_abort(&o);
-        return saw_error_set(err, SAW_E_IO, "%s: write failed", path);
+        saw_error_set(err, SAW_E_IO, "%s: write failed", path);
+        return 1;
     }
-    return saw_cli_out_commit(&o, err);
+    return saw_cli_out_commit(&o, err) ? 1 : 0;
 }
 
 int saw_gen_cmd_solve(int argc, char **argv)
@@ -176,10 +178,8 @@ int saw_gen_cmd_solve(int argc, char **argv)
     if (stations) {
         saw_aero_station st[SAW_CONFIG_MAX_SECTIONS];
         saw_aero_solver_stations(s, st);
-        if ((rc = write_stations(stations, st, w->n_sections, &err))) {
-            status = 1;
+        if ((status = write_stations(stations, st, w->n_sections, &err)))
             goto done;
-        }
     }
     const char *sname = saw_aero_status_name(r.status);
     if (json) {
