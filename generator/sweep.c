@@ -190,7 +190,8 @@ static int put_4d(writer *w, const hsize_t dims[4], const char *name, const char
     int ok = d >= 0 && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0 &&
              put_str_attr(d, "units", units) == 0 && put_str_attr(d, "description", desc) == 0;
     for (unsigned a = 0; ok && a < SAW_TABLE_NAXES; a++)
-        ok = H5DSattach_scale(d, w->axis[a], a) >= 0;
+        ok = H5DSattach_scale(d, w->axis[a], a) >= 0 &&
+             H5DSset_label(d, a, saw_table_axis_names[a]) >= 0;
     if (!ok)
         saw_error_set(err, SAW_E_HDF5, "%s: cannot write dataset '%s': %s", path, name,
                       h5_reason(w->why));
