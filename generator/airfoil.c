@@ -434,7 +434,7 @@ static int load_dat(saw_airfoil *af, const char *path, saw_error *err)
             char *s = buf;
             while (*s == ' ' || *s == '\t')
                 s++;
-            snprintf(af->name, sizeof af->name, "%s", s);
+            snprintf(af->name, sizeof af->name, "%.*s", (int)sizeof af->name - 1, s); /* truncates */
             continue;
         }
         if (!ok) {
@@ -486,7 +486,7 @@ static int load_dat(saw_airfoil *af, const char *path, saw_error *err)
     x = y = NULL;
     if (!af->name[0]) {
         const char *base = strrchr(path, '/');
-        snprintf(af->name, sizeof af->name, "%s", base ? base + 1 : path);
+        snprintf(af->name, sizeof af->name, "%.*s", (int)sizeof af->name - 1, base ? base + 1 : path);
     }
     normalise(af);
 done:
@@ -676,7 +676,7 @@ static int copy_inserting(const saw_airfoil *in, const double *x_fix, int n_fix,
     int rc = af_alloc(out, n + 2 * n_fix, err);
     if (rc)
         return rc;
-    snprintf(out->name, sizeof out->name, "%s", in->name);
+    memcpy(out->name, in->name, sizeof out->name);
     int ile = saw_airfoil_le_index(in), m = 0;
     for (int i = 0; i < n; i++) {
         out->x[m] = in->x[i];
@@ -778,7 +778,7 @@ int saw_airfoil_repanel_fixed(const saw_airfoil *in, int n_nodes, const double *
             spline_eval(&sp, s[k], &out->x[k], &out->y[k], NULL, NULL);
         out->x[0] = in->x[0], out->y[0] = in->y[0];
         out->x[n_nodes - 1] = in->x[in->n - 1], out->y[n_nodes - 1] = in->y[in->n - 1];
-        snprintf(out->name, sizeof out->name, "%s", in->name);
+        memcpy(out->name, in->name, sizeof out->name);
     }
     free(s);
     spline_free(&sp);
