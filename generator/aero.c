@@ -368,23 +368,103 @@ int saw_aero_model_ndof(const saw_aero_model *m)
     return m->ndof;
 }
 
+typedef struct key2 {
+    double te, le;
+} key2;
+
+static int key2_cmp(const void *a, const void *b)
+{
+    const key2 *x = a, *y = b;
+    return key_cmp(x->te, x->le, y->te, y->le);
+}
+
+/* The geometries are independent, so they are factored in parallel (OpenMP, dynamic
+ * schedule: one pair is ~5 panel factorizations); the model is only modified afterwards, by
+ * this thread, and the first failure in key order is reported whatever the thread count. */
 int saw_aero_model_prepare(saw_aero_model *m, int n, const double *tef_deg, const double *lef_deg,
                            saw_error *err)
 {
     if (!m || n < 0 || (n > 0 && (!tef_deg || !lef_deg)))
         return saw_error_set(err, SAW_E_INVAL, "aero prepare: bad arguments");
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < n; i++)
         if (!isfinite(tef_deg[i]) || !isfinite(lef_deg[i]))
             return saw_error_set(err, SAW_E_DOMAIN, "aero prepare: pair %d is not finite", i);
+    /* the distinct station keys not prepared yet */
+    key2 *keys = malloc(((size_t)n * (size_t)m->n + 1) * sizeof *keys);
+    if (!keys)
+        return saw_error_set(err, SAW_E_NOMEM, "aero prepare: out of memory");
+    int nk = 0;
+    for (int i = 0; i < n; i++)
         for (int e = 0; e < m->n; e++) {
-            double te, le;
-            station_key(m, e, tef_deg[i], lef_deg[i], &te, &le);
-            int rc = model_add(m, te, le, err);
-            if (rc != SAW_OK)
-                return rc;
+            key2 k;
+            station_key(m, e, tef_deg[i], lef_deg[i], &k.te, &k.le);
+            if (!model_find(m, k.te, k.le))
+                keys[nk++] = k;
         }
+    qsort(keys, (size_t)nk, sizeof *keys, key2_cmp);
+    int nu = 0;
+    for (int i = 0; i < nk; i++)
+        if (nu == 0 || key2_cmp(&keys[nu - 1], &keys[i]) != 0)
+            keys[nu++] = keys[i];
+    if (nu == 0) {
+        free(keys);
+        return SAW_OK;
     }
-    return SAW_OK;
+    entry **made = calloc((size_t)nu, sizeof *made);
+    saw_error *errs = calloc((size_t)nu, sizeof *errs);
+    int *rcs = calloc((size_t)nu, sizeof *rcs);
+    entry **grown = NULL;
+    int rc = SAW_OK;
+    if (!made || !errs || !rcs) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "aero prepare: out of memory");
+        goto out;
+    }
+#pragma omp parallel for schedule(dynamic)
+    for (int i = 0; i < nu; i++) {
+        entry *e = malloc(sizeof *e);
+        if (!e) {
+            rcs[i] = saw_error_set(&errs[i], SAW_E_NOMEM, "aero prepare: out of memory");
+            continue;
+        }
+        rcs[i] = entry_make(e, m, keys[i].te, keys[i].le, &errs[i]);
+        if (rcs[i] != SAW_OK)
+            free(e);
+        else
+            made[i] = e;
+    }
+    for (int i = 0; i < nu; i++)
+        if (rcs[i] != SAW_OK) {
+            rc = rcs[i];
+            if (err)
+                *err = errs[i];
+            goto out;
+        }
+    if (m->n_ent + nu > m->cap_ent) {
+        const int cap = 2 * (m->n_ent + nu);
+        grown = realloc(m->ent, (size_t)cap * sizeof *grown);
+        if (!grown) {
+            rc = saw_error_set(err, SAW_E_NOMEM, "aero prepare: out of memory");
+            goto out;
+        }
+        m->ent = grown;
+        m->cap_ent = cap;
+    }
+    for (int i = 0; i < nu; i++) {
+        m->ent[m->n_ent++] = made[i];
+        made[i] = NULL; /* owned by the model now */
+    }
+    qsort(m->ent, (size_t)m->n_ent, sizeof *m->ent, entry_ptr_cmp);
+out:
+    for (int i = 0; made && i < nu; i++)
+        if (made[i]) {
+            entry_free(made[i]);
+            free(made[i]);
+        }
+    free(made);
+    free(errs);
+    free(rcs);
+    free(keys);
+    return rc;
 }
 
 /* ---------------------------------------------------------------- workspace */
