@@ -109,7 +109,7 @@ int main(void)
     printf("bench_aero: default wing, %d beams, %d dofs, %d panel nodes; %ld cores online\n", w->n_sections,
            saw_aero_model_ndof(m), w->panels, sysconf(_SC_NPROCESSORS_ONLN));
     printf("  model create (beam + clean section)     %8.2f ms\n", 1e3 * t_model);
-    printf("  prepare one (tef, lef) pair (5 sections) %8.2f ms\n", 1e3 * t_prep);
+    printf("  prepare 8 (tef, lef) pairs, 5 sections each (OpenMP): %8.2f ms wall per pair\n", 1e3 * t_prep);
     printf("  Newton solve, cold start: median %7.1f us  (p10 %.1f, p90 %.1f), %ld/%d converged, "
            "%.2f iterations mean\n",
            1e6 * times[NPT / 2], 1e6 * times[NPT / 10], 1e6 * times[9 * NPT / 10], conv, NPT,
