@@ -174,6 +174,20 @@ static int flap_map(const flap *f, double x, double y, double *xo, double *yo)
     return 1;
 }
 
+/* Local stretch 1 - v kappa(u) of the smooth map at a point (1 for hinged or u <= 0): the
+ * parabola's curvature is kappa = 2 Dy / (E^2 |T|^3) (B'' = 2 D / E^2), and an offset v on
+ * the concave side beyond the bend radius (1 - v kappa <= 0) would fold the surface. */
+static double flap_stretch(const flap *f, double x, double y)
+{
+    double u = f->dir * (x - f->xh), v = y - f->yh;
+    if (!(u > 0) || f->shape == SAW_SECTION_HINGED)
+        return 1.0;
+    double c = cos(f->d), s = sin(f->d);
+    double Dx = f->E * (c - 1.0), Dy = -f->E * s, sig = u / f->E;
+    double Tn = hypot(1.0 + 2.0 * sig * Dx / f->E, 2.0 * sig * Dy / f->E);
+    return 1.0 - v * 2.0 * Dy / (f->E * f->E * Tn * Tn * Tn);
+}
+
 /* Segment intersection parameter: P = a + t (b - a) = c + r (d - c), both in [0, 1]. */
 static int seg_intersect(double ax, double ay, double bx, double by, double cx, double cy,
                          double dx, double dy, double *px, double *py)
@@ -287,12 +301,25 @@ static int deflect(const saw_airfoil *af, const flap *fl, int nfl, pts *out, saw
         rc = saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
         goto done;
     }
-    for (int i = 0; i < m; i++) {
+    for (int i = 0; i < m && rc == SAW_OK; i++) {
         qx[i] = af->x[i], qy[i] = af->y[i];
-        for (int k = 0; k < nfl; k++)
+        for (int k = 0; k < nfl; k++) {
+            double J = flap_stretch(&fl[k], af->x[i], af->y[i]);
+            if (J < 0.1) { /* within 10% of folding: refuse rather than tangle */
+                rc = saw_error_set(err, SAW_E_DOMAIN,
+                                   "%s: deflected %s surface folds: the contour at x/c = %.4f lies "
+                                   "%.3g c from the hinge line, beyond 90%% of the bend radius; "
+                                   "use a smaller deflection or a longer surface",
+                                   af->name, fl[k].dir > 0 ? "TE" : "LE", af->x[i],
+                                   fabs(af->y[i] - fl[k].yh));
+                break;
+            }
             if (flap_map(&fl[k], af->x[i], af->y[i], &qx[i], &qy[i]))
                 break;
+        }
     }
+    if (rc)
+        goto done;
     for (int k = 0; k < nfl; k++) {
         if (fl[k].shape != SAW_SECTION_HINGED)
             continue;

@@ -392,26 +392,76 @@ static void flap_derivs(const char *spec, int te, double xh, int shape, int pane
     *cm_d = (p.cm_c4 - m.cm_c4) / (2 * h * DEG);
 }
 
-Test(section, thin_airfoil_hinged_te_flap_effectiveness)
+/* Glauert's thin-airfoil integrals for a camber-slope change dz/dx per unit deflection:
+ * dCl/dd = pi (2 dA0 + dA1), dCm_c4/dd = (pi/4)(dA2 - dA1), A0 = -(1/pi) int dz/dx dth,
+ * A_k = (2/pi) int dz/dx cos(k th) dth, x = (1 - cos th)/2 (midpoint rule, 2e5 points). */
+typedef struct flap_shape {
+    int te, smooth;
+    double xh;
+} flap_shape;
+
+static double flap_slope(const flap_shape *f, double x)
+{
+    /* linearised camber-slope change per radian: hinged -1 (TE) / +1 (LE) beyond the
+     * hinge; smooth: the parabola's slope -2u/E (TE) / +2u/E (LE), u the distance from
+     * the hinge, E the surface chord (section.c's map for small d) */
+    double E = f->te ? 1 - f->xh : f->xh, u = f->te ? x - f->xh : f->xh - x;
+    if (u <= 0)
+        return 0;
+    double sgn = f->te ? -1 : 1;
+    return sgn * (f->smooth ? 2 * u / E : 1.0);
+}
+
+static void glauert(const flap_shape *f, double *cl_d, double *cm_d)
+{
+    /* integrate only where the slope is nonzero (th_h..pi for TE, 0..th_h for LE), so the
+     * midpoint rule sees a smooth integrand */
+    double thh = acos(1 - 2 * f->xh), t0 = f->te ? thh : 0.0, t1 = f->te ? PI : thh;
+    int n = 200000;
+    double s0 = 0, s1 = 0, s2 = 0, h = (t1 - t0) / n;
+    for (int k = 0; k < n; k++) {
+        double th = t0 + h * (k + 0.5), d = flap_slope(f, 0.5 * (1 - cos(th)));
+        s0 += d, s1 += d * cos(th), s2 += d * cos(2 * th);
+    }
+    double A0 = -s0 * h / PI, A1 = 2 * s1 * h / PI, A2 = 2 * s2 * h / PI;
+    *cl_d = PI * (2 * A0 + A1);
+    *cm_d = PI / 4 * (A2 - A1);
+}
+
+Test(section, thin_airfoil_te_flap_effectiveness_hinged_and_smooth)
 {
     /* Thin-airfoil theory (Abbott & von Doenhoff §4.4, Glauert): for a TE flap hinged at
      * x_h, cos th_h = 1 - 2 x_h:  dCl/dd = 2 (pi - th_h + sin th_h),
-     * dCm_c4/dd = -(1/2) sin th_h (1 - cos th_h). For NACA 0006 the thickness raises the
-     * lift derivative by about the same factor as the lift slope (1 + 0.8 t/c = +5%) and the
-     * moment a little more; +-1 deg makes the finite-deflection error O(d^2) ~ 1e-4.
-     * Tolerances: 8% on dCl/dd, 12% on dCm/dd (2 t/c); and the ratio of the two lift
-     * derivatives to theory within 3% of the lift slope's ratio to 2 pi. */
+     * dCm_c4/dd = -(1/2) sin th_h (1 - cos th_h); for the smooth (parabolic) surface the
+     * same integrals of its slope -2u/E (3 sqrt 3 and -pi/3 at x_h = 0.75). For NACA 0006
+     * the thickness raises the lift derivative by about the same factor as the lift slope
+     * (1 + 0.8 t/c = +5%) and the moment a little more; +-1 deg makes the finite-deflection
+     * error O(d^2) ~ 1e-4. Tolerances: 8% on dCl/dd, 12% on dCm/dd (2 t/c); and the ratio
+     * of the lift derivative to theory within 3% of the lift slope's ratio to 2 pi. */
     saw_section_options o = opts(240);
     double slope_ratio = solve_at("NACA0006", &o, 0).cl_a / (2 * PI);
-    const double xhs[] = {0.7, 0.8};
-    for (int i = 0; i < 2; i++) {
-        double th = acos(1 - 2 * xhs[i]), cl_d, cm_d;
-        double cl_th = 2 * (PI - th + sin(th)), cm_th = -0.5 * sin(th) * (1 - cos(th));
-        flap_derivs("NACA0006", 1, xhs[i], SAW_SECTION_HINGED, 240, &cl_d, &cm_d);
-        cr_assert(fabs(cl_d / cl_th - 1) < 0.08, "x_h %g: dCl/dd %g, theory %g", xhs[i], cl_d, cl_th);
-        cr_assert(fabs(cm_d / cm_th - 1) < 0.12, "x_h %g: dCm/dd %g, theory %g", xhs[i], cm_d, cm_th);
-        cr_assert(fabs(cl_d / cl_th - slope_ratio) < 0.03, "x_h %g: ratio %g vs slope ratio %g",
-                  xhs[i], cl_d / cl_th, slope_ratio);
+    const double xhs[] = {0.7, 0.8, 0.75};
+    for (int i = 0; i < 3; i++) {
+        for (int smooth = 0; smooth < 2; smooth++) {
+            double th = acos(1 - 2 * xhs[i]), cl_d, cm_d, cl_th, cm_th;
+            flap_shape f = {1, smooth, xhs[i]};
+            glauert(&f, &cl_th, &cm_th);
+            if (!smooth) { /* the quadrature reproduces the closed forms */
+                cr_assert_float_eq(cl_th, 2 * (PI - th + sin(th)), 1e-6);
+                cr_assert_float_eq(cm_th, -0.5 * sin(th) * (1 - cos(th)), 1e-6);
+            } else if (xhs[i] == 0.75) {
+                cr_assert_float_eq(cl_th, 3 * sqrt(3.0), 1e-6);
+                cr_assert_float_eq(cm_th, -PI / 3, 1e-6);
+            }
+            flap_derivs("NACA0006", 1, xhs[i], smooth ? SAW_SECTION_SMOOTH : SAW_SECTION_HINGED, 240,
+                        &cl_d, &cm_d);
+            cr_assert(fabs(cl_d / cl_th - 1) < 0.08, "x_h %g %s: dCl/dd %g, theory %g", xhs[i],
+                      smooth ? "smooth" : "hinged", cl_d, cl_th);
+            cr_assert(fabs(cm_d / cm_th - 1) < 0.12, "x_h %g %s: dCm/dd %g, theory %g", xhs[i],
+                      smooth ? "smooth" : "hinged", cm_d, cm_th);
+            cr_assert(fabs(cl_d / cl_th - slope_ratio) < 0.03, "x_h %g: ratio %g vs slope ratio %g",
+                      xhs[i], cl_d / cl_th, slope_ratio);
+        }
     }
 }
 
@@ -421,14 +471,26 @@ Test(section, thin_airfoil_le_flap_sign_and_size)
      * th < th_h (cos th_h = 1 - 2 x_h). Glauert: A0 = a - d th_h/pi, A1 = 2 d sin th_h / pi,
      * A2 = d sin 2th_h / pi, so dCl/dd = pi (2 dA0 + dA1)/dd = -2 (th_h - sin th_h) -- small
      * and negative -- and dCm_c4/dd = (pi/4)(A2 - A1)/d = -(1/2) sin th_h (1 - cos th_h).
-     * For x_h = 0.15 these are -0.163 and -0.107 per rad. The surface is short (0.15 c) and
-     * 6% thick sections are 0.4 of its chord thick at the hinge, so the size holds to 25%
-     * only; the sign must be right. */
-    double xh = 0.15, th = acos(1 - 2 * xh), cl_d, cm_d;
-    double cl_th = -2 * (th - sin(th)), cm_th = -0.5 * sin(th) * (1 - cos(th));
-    flap_derivs("NACA0006", 0, xh, SAW_SECTION_HINGED, 240, &cl_d, &cm_d);
-    cr_assert(cl_d < 0 && fabs(cl_d / cl_th - 1) < 0.25, "dCl/dd_LE %g, theory %g", cl_d, cl_th);
-    cr_assert(cm_d < 0 && fabs(cm_d / cm_th - 1) < 0.25, "dCm/dd_LE %g, theory %g", cm_d, cm_th);
+     * For x_h = 0.15 these are -0.163 and -0.107 per rad (hinged), -0.128 and -0.088
+     * (smooth, slope +2u/E). The surface is short (0.15 c) and a 6% section is 0.36 of its
+     * chord thick at the hinge, so the size holds to 25% only (measured: 0.81-0.92 of
+     * theory); the sign must be right. */
+    double xh = 0.15, th = acos(1 - 2 * xh);
+    for (int smooth = 0; smooth < 2; smooth++) {
+        double cl_d, cm_d, cl_th, cm_th;
+        flap_shape f = {0, smooth, xh};
+        glauert(&f, &cl_th, &cm_th);
+        if (!smooth) {
+            cr_assert_float_eq(cl_th, -2 * (th - sin(th)), 1e-6);
+            cr_assert_float_eq(cm_th, -0.5 * sin(th) * (1 - cos(th)), 1e-6);
+        }
+        flap_derivs("NACA0006", 0, xh, smooth ? SAW_SECTION_SMOOTH : SAW_SECTION_HINGED, 240, &cl_d,
+                    &cm_d);
+        cr_assert(cl_d < 0 && fabs(cl_d / cl_th - 1) < 0.25, "%s: dCl/dd_LE %g, theory %g",
+                  smooth ? "smooth" : "hinged", cl_d, cl_th);
+        cr_assert(cm_d < 0 && fabs(cm_d / cm_th - 1) < 0.25, "%s: dCm/dd_LE %g, theory %g",
+                  smooth ? "smooth" : "hinged", cm_d, cm_th);
+    }
 }
 
 Test(section, flat_plate_limit_moment_about_quarter_chord)
@@ -694,6 +756,74 @@ Test(section, both_surfaces_together_superpose_at_small_deflection)
     saw_section_coef cb = solve_at("NACA2412", &o, 2);
     double lin = ct.cl + cl.cl - c0.cl;
     cr_assert(fabs(cb.cl - lin) < 0.02 * fabs(ct.cl - c0.cl), "both %g sum %g", cb.cl, lin);
+}
+
+Test(section, pressure_lift_equals_circulation_lift)
+{
+    /* Cl from Kutta-Joukowski (what eval returns) and from integrating the surface Cp agree
+     * to the discretisation error -- also at hinge corners, large deflections and the tiny
+     * TE panels of a dense point set, where a spurious TE vortex mode would show up in Cp
+     * (~g^2) first (the Neumann variant tried first was off by 50% on case 1). Tolerance
+     * 2%: the trapezoid rule on the log-singular Cp of a 45-deg corner (case 1: 1.5%). */
+    const struct {
+        const char *spec;
+        int panels, shape;
+        double tef, lef;
+    } cases[] = {{"NACA0006", 160, SAW_SECTION_HINGED, 30, 30},
+                 {"NACA2412", 0, SAW_SECTION_HINGED, 0, 45},
+                 {"NACA2412", 0, SAW_SECTION_SMOOTH, -20, 10},
+                 {"NACA0012-blunt", 80, SAW_SECTION_HINGED, 15, -15}};
+    for (int k = 0; k < 4; k++) {
+        saw_airfoil af = load(cases[k].spec);
+        saw_section_options o = opts(cases[k].panels);
+        o.te_shape = o.le_shape = cases[k].shape;
+        o.tef_deg = cases[k].tef, o.lef_deg = cases[k].lef;
+        saw_section *s = make(&af, &o);
+        int n = saw_section_npanels(s);
+        const double *x = saw_section_x(s), *y = saw_section_y(s);
+        double *cp = malloc((n + 1) * sizeof *cp), al = 3 * DEG, cn = 0, ca = 0;
+        saw_section_cp_nodes(s, al, cp);
+        for (int j = 0; j < n; j++) {
+            double f = 0.5 * (cp[j] + cp[j + 1]);
+            cn += f * (x[j + 1] - x[j]);
+            ca -= f * (y[j + 1] - y[j]);
+        }
+        double clp = cn * cos(al) - ca * sin(al), cl = coef_of(s, 3, 0.25).cl;
+        cr_assert(fabs(clp - cl) < 0.02 * fabs(cl), "%s case %d: Cl %g, from Cp %g", cases[k].spec, k,
+                  cl, clp);
+        free(cp);
+        saw_section_free(s);
+        saw_airfoil_free(&af);
+    }
+}
+
+Test(section, deflection_that_folds_the_contour_is_refused)
+{
+    /* A section 60% thick at 90% chord: bending its last 10% by 45 deg (curvature
+     * 2 sin d / E = 14 per chord) folds the lower-side offset (0.1 > 1/14): SAW_E_DOMAIN,
+     * not a silently tangled contour. The same section undeflected is fine. */
+    int ns = 100;
+    saw_airfoil af = {0};
+    af.n = 2 * ns - 1;
+    af.x = malloc(af.n * sizeof *af.x);
+    af.y = malloc(af.n * sizeof *af.y);
+    for (int k = 0; k < ns; k++) {
+        double x = 0.5 * (1 - cos(PI * k / (ns - 1))), yt = 0.3 * sqrt(sin(PI * x));
+        af.x[ns - 1 - k] = x, af.y[ns - 1 - k] = yt;
+        af.x[ns - 1 + k] = x, af.y[ns - 1 + k] = -yt;
+    }
+    snprintf(af.name, sizeof af.name, "blob");
+    saw_section_options o = opts(160);
+    saw_section *s = make(&af, &o);
+    saw_section_free(s);
+    o.tef_deg = 45, o.te_hinge_xc = 0.9;
+    saw_error e;
+    s = NULL;
+    int rc = saw_section_create(&s, &af, &o, &e);
+    cr_assert_eq(rc, SAW_E_DOMAIN, "rc %d: %s", rc, e.msg);
+    cr_assert_null(s);
+    cr_assert(strstr(e.msg, "deflected"), "%s", e.msg);
+    saw_airfoil_free(&af);
 }
 
 /* ------------------------------------------------------------------ bad input */

@@ -12,6 +12,21 @@
  * unit solutions and evaluates Cl, Cm (and their alpha-derivatives) at any alpha by
  * superposition, without refactoring. A saw_section is immutable after creation and may be
  * shared read-only by threads.
+ *
+ * Method (section.c): stream-function form of the linear-vorticity panel method (XFOIL's),
+ * second order in the panel size (Karman-Trefftz test). Cl is the Kutta-Joukowski lift of
+ * the circulation (linear in gamma); Cm comes from the surface pressure integral (quadratic
+ * in cos/sin alpha, its three coefficients precomputed); moments are about points on the
+ * chord line (y = 0) of the undeflected section.
+ *
+ * Deflection d of a surface (both shapes): the hinge H lies on the camber line at the hinge
+ * station; d is the rotation of the line from H to the surface's end (TE, or LE) -- the
+ * hinged surface rotates rigidly by d about H; the smooth one bends the chord-parallel line
+ * through H into a parabola tangent at H whose end lands where the rigid rotation puts it
+ * (end slope ~2d), offsets normal to that line kept: no kink, no gap. |d| <= 45 deg.
+ * Hinged surfaces get a node at the hinge station on each surface, so their node count
+ * may differ from `panels` by a few (npanels tells); a zero deflection leaves the geometry
+ * untouched whatever the shape.
  */
 #ifndef SAW_SECTION_H
 #define SAW_SECTION_H
@@ -38,7 +53,9 @@ void saw_section_options_default(saw_section_options *o);
 typedef struct saw_section saw_section; /* opaque, immutable after create */
 
 /* Re-panel base (unless panels == 0), deflect the surfaces, factor the panel system
- * (LAPACKE_dgetrf) and keep the two unit solutions. base is not retained. */
+ * (LAPACKE_dgetrf) and keep the two unit solutions. base is not retained.
+ * SAW_E_INVAL: bad options (message names the field); SAW_E_DOMAIN: the deflected contour
+ * crosses or folds back on itself; SAW_E_SINGULAR: degenerate geometry; SAW_E_NOMEM. */
 int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_section_options *o,
                        saw_error *err);
 void saw_section_free(saw_section *s); /* NULL-safe */
@@ -52,7 +69,8 @@ typedef struct saw_section_coef {
     double cm_ref_a;  /* [1/rad] d cm_ref / d alpha */
 } saw_section_coef;
 
-/* Evaluate at alpha [rad] with moments also about x_ref (chord fraction). Thread-safe. */
+/* Evaluate at alpha [rad] with moments also about x_ref (chord fraction). Thread-safe,
+ * allocation-free, ~20-30 ns (bench_section). */
 void saw_section_eval(const saw_section *s, double alpha_rad, double xref_c,
                       saw_section_coef *out);
 
