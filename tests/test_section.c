@@ -153,8 +153,9 @@ static double dist_polyline(int n, const double *x, const double *y, double px, 
 
 Test(section, repanel_nodes_lie_on_the_naca_surface_and_cluster)
 {
-    /* Spline through the generated 401 nodes, re-panelled to 160: every node within 2e-6 c of
-     * a 6001-node-per-side rendering of the equations (whose own chord error is < 1e-7), and
+    /* Spline through the generated 401 nodes, re-panelled to 160: every node within 5e-7 c
+     * (measured 8e-8) of a 6001-node-per-side rendering of the equations (whose own chord
+     * sagitta is < 1e-8), and
      * the LE and TE panels at most a fifth of the mid-chord ones. */
     saw_airfoil base = load("NACA2412"), fine, out;
     saw_error e;
@@ -164,7 +165,7 @@ Test(section, repanel_nodes_lie_on_the_naca_surface_and_cluster)
     double worst = 0;
     for (int i = 0; i < out.n; i++)
         worst = fmax(worst, dist_polyline(fine.n, fine.x, fine.y, out.x[i], out.y[i]));
-    cr_assert(worst < 2e-6, "worst distance %g", worst);
+    cr_assert(worst < 5e-7, "worst distance %g", worst);
     double lte = hypot(out.x[1] - out.x[0], out.y[1] - out.y[0]);
     int m = out.n / 2;
     double lle = hypot(out.x[m] - out.x[m - 1], out.y[m] - out.y[m - 1]);
@@ -577,26 +578,32 @@ static double cp_jump(const saw_section *s, double alpha_deg, double x0, double 
 
 Test(section, smooth_surface_has_no_hinge_spike)
 {
-    /* 10 deg TE down on NACA 0012, N = 320: the hinged surface's convex corner at x_h on the
-     * upper surface makes a suction spike (a log singularity in the exact flow); the smooth
-     * surface has continuous slope and its Cp is smooth there. Asserted: the largest
-     * panel-to-panel Cp change within 0.05 c of the hinge is > 0.3 for hinged and < 0.05 for
-     * smooth, and the smooth surface has no suction peak there (its min Cp in the window is
-     * above the hinged one by > 0.3). */
+    /* 10 deg TE down on NACA 0012 at 2 deg. The hinged surface's convex corner at x_h on the
+     * upper surface is a log singularity of the exact flow: its suction peak deepens by a
+     * constant per doubling of N (measured -1.10, -1.22, -1.34 at N = 160, 320, 640) and
+     * neighbouring panels' Cp differ by ~0.4 there. The smooth surface has continuous slope:
+     * its minimum Cp near the hinge is converged (-0.804, -0.805, -0.806) and the largest
+     * panel-to-panel change falls with N (0.057, 0.037, 0.027). Asserted within 0.05 c of
+     * the hinge, N = 160 -> 320: hinged peak deepens by > 0.06 and jumps > 0.3; smooth peak
+     * moves < 0.01, its jump shrinks and stays < 0.1 of the hinged one. */
     saw_airfoil af = load("NACA0012");
-    saw_section_options o = opts(320);
-    o.tef_deg = 10;
-    o.te_shape = SAW_SECTION_HINGED;
-    saw_section *h = make(&af, &o);
-    o.te_shape = SAW_SECTION_SMOOTH;
-    saw_section *s = make(&af, &o);
-    double hmin, smin;
-    double hj = cp_jump(h, 2, 0.70, 0.80, &hmin), sj = cp_jump(s, 2, 0.70, 0.80, &smin);
-    cr_assert(hj > 0.3, "hinged jump %g", hj);
-    cr_assert(sj < 0.05, "smooth jump %g", sj);
-    cr_assert(smin > hmin + 0.3, "min Cp smooth %g hinged %g", smin, hmin);
-    saw_section_free(h);
-    saw_section_free(s);
+    double jump[2][2], cpmin[2][2]; /* [shape][N] */
+    for (int shape = 0; shape < 2; shape++) {
+        for (int l = 0; l < 2; l++) {
+            saw_section_options o = opts(l ? 320 : 160);
+            o.tef_deg = 10;
+            o.te_shape = shape;
+            saw_section *s = make(&af, &o);
+            jump[shape][l] = cp_jump(s, 2, 0.70, 0.80, &cpmin[shape][l]);
+            saw_section_free(s);
+        }
+    }
+    const int S = SAW_SECTION_SMOOTH, H = SAW_SECTION_HINGED;
+    cr_assert(cpmin[H][1] < cpmin[H][0] - 0.06, "hinged peak %g -> %g", cpmin[H][0], cpmin[H][1]);
+    cr_assert(jump[H][0] > 0.3 && jump[H][1] > 0.3, "hinged jumps %g %g", jump[H][0], jump[H][1]);
+    cr_assert(fabs(cpmin[S][1] - cpmin[S][0]) < 0.01, "smooth peak %g -> %g", cpmin[S][0], cpmin[S][1]);
+    cr_assert(jump[S][1] < jump[S][0] && jump[S][1] < 0.1 * jump[H][1], "smooth jumps %g %g",
+              jump[S][0], jump[S][1]);
     saw_airfoil_free(&af);
 }
 
