@@ -378,13 +378,22 @@ static int blank(const char *s)
     return *s == '\0';
 }
 
-/* Chord normalisation: LE = the node farthest from the TE mid-point (XFOIL's definition),
- * translated to (0, 0), rotated and scaled so that the TE mid-point lands on (1, 0).
- * Already-normalised contours are left bit-for-bit unchanged. */
+/* Chord normalisation. A file already in a chord frame -- a node at (0, 0) and the TE
+ * mid-point at (1, 0), both within 1e-6 -- is kept bit for bit: its chord line is the one
+ * its author meant (for cambered NACA sections the contour pokes ~3e-4 c ahead of the
+ * (0, 0) LE point, and re-deriving a chord from the most forward node would tilt the
+ * section by ~0.2 deg). Otherwise LE = the node farthest from the TE mid-point (XFOIL's
+ * definition), translated to (0, 0), rotated and scaled so that the TE mid-point lands on
+ * (1, 0). */
 static void normalise(saw_airfoil *af)
 {
-    int n = af->n, ile = 0;
+    int n = af->n, ile = 0, origin = 0;
     double xte = 0.5 * (af->x[0] + af->x[n - 1]), yte = 0.5 * (af->y[0] + af->y[n - 1]);
+    for (int i = 0; i < n; i++)
+        if (fabs(af->x[i]) < 1e-6 && fabs(af->y[i]) < 1e-6)
+            origin = 1;
+    if (origin && fabs(xte - 1.0) < 1e-6 && fabs(yte) < 1e-6)
+        return;
     double dmax = -1.0;
     for (int i = 0; i < n; i++) {
         double d = hypot(af->x[i] - xte, af->y[i] - yte);
@@ -392,8 +401,6 @@ static void normalise(saw_airfoil *af)
             dmax = d, ile = i;
     }
     double x0 = af->x[ile], y0 = af->y[ile];
-    if (fabs(x0) < 1e-12 && fabs(y0) < 1e-12 && fabs(xte - 1.0) < 1e-12 && fabs(yte) < 1e-12)
-        return;
     double cx = xte - x0, cy = yte - y0, c2 = cx * cx + cy * cy;
     for (int i = 0; i < n; i++) {
         double dx = af->x[i] - x0, dy = af->y[i] - y0;

@@ -331,8 +331,11 @@ static int deflect(const saw_airfoil *af, const flap *fl, int nfl, pts *out, saw
                 int j = i + d;
                 if (j < 0 || j >= m || !(fl[k].dir * (af->x[j] - fl[k].xh) > 0))
                     continue;
-                if (nins == 8)
-                    continue;
+                if (nins == 8) { /* two sides of two surfaces at most: an internal invariant */
+                    rc = saw_error_set(err, SAW_E_DOMAIN, "%s: more than 8 hinge junctions",
+                                       af->name);
+                    goto done;
+                }
                 hinged_junction(&fl[k], af, qx, qy, i, d, drop, &ins_x[nins], &ins_y[nins],
                                 &ins_at[nins]);
                 nins++;
@@ -557,11 +560,21 @@ static int build_geometry(const saw_airfoil *base, const saw_section_options *o,
     int rc = saw_airfoil_repanel_fixed(base, o->panels, xfix, nfix, &af, err);
     if (rc)
         return rc;
-    /* make the hinge nodes sit exactly on x_h (the spline root is good to round-off) */
-    for (int k = 0; k < nfix; k++)
+    /* make the hinge nodes sit exactly on x_h (the spline root is good to round-off); a
+     * hinged surface needs exactly one on each side of the contour */
+    for (int k = 0; k < nfix; k++) {
+        int count = 0;
         for (int i = 0; i < af.n; i++)
             if (fabs(af.x[i] - xfix[k]) < 1e-9)
-                af.x[i] = xfix[k];
+                af.x[i] = xfix[k], count++;
+        if (count != 2) {
+            saw_airfoil_free(&af);
+            return saw_error_set(err, SAW_E_DOMAIN,
+                                 "%s: %d nodes at the hinge station x/c = %g, need one per "
+                                 "surface (is x monotone on each surface?)",
+                                 base->name, count, xfix[k]);
+        }
+    }
     flap fl[2];
     int nfl = 0;
     if (te_on) {

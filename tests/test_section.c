@@ -199,6 +199,18 @@ Test(section, panels_zero_keeps_the_file_points)
     saw_airfoil_free(&af);
 }
 
+Test(section, naca4412_file_matches_the_generator)
+{
+    /* an independent (Python) rendering of the NACA 4412 equations, standard open TE, 100
+     * points per side, 7 decimals: same Cl and Cm as the generated NACA4412-blunt to the
+     * discretisation level (1e-4); its x dips to -3e-4 ahead of the (0, 0) LE point, which
+     * must not tilt the chord (that would shift Cl by ~0.02) */
+    saw_section_options o = opts(160);
+    saw_section_coef f = solve_at(DATA "naca4412.dat", &o, 4), g = solve_at("NACA4412-blunt", &o, 4);
+    cr_assert_float_eq(f.cl, g.cl, 1e-4, "file %g generated %g", f.cl, g.cl);
+    cr_assert_float_eq(f.cm_c4, g.cm_c4, 1e-4, "file %g generated %g", f.cm_c4, g.cm_c4);
+}
+
 Test(section, file_is_normalised_to_unit_chord)
 {
     /* the same section at chord 2, shifted: same nodes to round-off, so the same Cl */
