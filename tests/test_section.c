@@ -42,6 +42,14 @@ static saw_section_coef coef_of(const saw_section *s, double alpha_deg, double x
     return c;
 }
 
+static saw_section_options opts(int panels)
+{
+    saw_section_options o;
+    saw_section_options_default(&o);
+    o.panels = panels;
+    return o;
+}
+
 /* Cl and Cm_c4 of `spec` at alpha with options o. */
 static saw_section_coef solve_at(const char *spec, const saw_section_options *o, double alpha_deg)
 {
@@ -357,14 +365,6 @@ Test(section, karman_trefftz_cl_and_cp_converge_at_second_order)
 }
 
 /* ------------------------------------------------------------------ thin-airfoil theory */
-
-static saw_section_options opts(int panels)
-{
-    saw_section_options o;
-    saw_section_options_default(&o);
-    o.panels = panels;
-    return o;
-}
 
 Test(section, thin_airfoil_lift_slope_2pi_plus_thickness)
 {
