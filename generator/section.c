@@ -40,7 +40,9 @@
  *            A node is put exactly at x_h on each surface; at the junction the side that
  *            opens is bridged by the straight segment from the hinge node to its rotated
  *            image, the side that closes is cut at the crossing of the fixed and rotated
- *            surfaces (the classical hinged-flap geometry, as XFOIL's FLAP command).
+ *            surfaces (the classical hinged-flap geometry, as XFOIL's FLAP command) or,
+ *            where that overlap is thinner than the panels resolve, loses the rotated
+ *            nodes that fell behind the hinge.
  *   smooth:  the chord-parallel reference line v = 0 through H bends into the parabola
  *            B(u) = (u, 0) + (u/E)^2 D,  D = (E (cos d - 1), -E sin d),
  *            whose end (u = E) lands exactly where the rigid rotation puts it and whose
@@ -50,6 +52,9 @@
  *            the two shapes; the smooth surface's end slope is about 2d. Upper and lower
  *            surfaces share one continuous map: no gap, no kink; thickness stays normal to
  *            the bent camber reference (exactly so for a symmetric section).
+ *            An offset beyond 90% of the bend radius (the concave side folding) is
+ *            refused (SAW_E_DOMAIN), as is any deflected contour that crosses itself or
+ *            doubles back.
  * Both maps are the identity for u <= 0, so the two surfaces never interact.
  */
 #include "saw/section.h"
