@@ -181,10 +181,10 @@ int saw_gen_cmd_section(int argc, char **argv)
             rc = saw_cli_out_commit(&out, &err);
         }
         free(buf);
-        if (rc) {
+        if (rc) { /* a path that cannot be created is bad input; a failed write is not */
             saw_section_free(s);
             saw_airfoil_free(&af);
-            return fail(1, err.msg);
+            return fail(rc == SAW_E_IO && strstr(err.msg, "cannot create") ? 2 : 1, err.msg);
         }
     }
     double ac = saw_section_ac(s);
