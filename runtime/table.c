@@ -101,6 +101,9 @@ struct saw_table {
     int32_t *iterations;             /* per node */
     attr *attrs;                     /* root attributes */
     int nattrs;
+    /* Interpolation instance for this CPU's vector ISA (chosen at load). */
+    int (*interp)(const saw_table *, saw_table_cursor *, const double *, double *);
+    const char *kernel_name; /* "avx512f", "avx2" or "sse2" */
 };
 
 /* node(it, il, ia, iv) = ((it*n_lef + il)*n_alpha + ia)*n_speed + iv */
@@ -553,6 +556,8 @@ static int load_body(loader *L, const saw_table_load_options *o)
     return SAW_OK;
 }
 
+static void pick_kernel(saw_table *t);
+
 int saw_table_load(saw_table **out, const char *path, const saw_table_load_options *o,
                    saw_error *err)
 {
@@ -594,6 +599,7 @@ int saw_table_load(saw_table **out, const char *path, const saw_table_load_optio
         saw_table_free(L.t);
         return rc;
     }
+    pick_kernel(L.t);
     *out = L.t;
     return SAW_OK;
 }
@@ -646,84 +652,90 @@ static inline __attribute__((always_inline)) int bracket(const axis_info *ax, do
     return lo;
 }
 
-/* The 16-corner weighted sum over all outputs. A record of 18 doubles is handled as three
- * vectors of 8, 8 and 2 (GCC vector extensions: one zmm, two ymm or four xmm registers for
- * the 8-wide ones, whatever the clone's ISA), and the corners are summed into four
- * independent partial sums (corner mod 4) so the adds do not form one 16-long dependency
- * chain; the partial sums are combined in a fixed order, so the result is deterministic.
- * Compiled for AVX-512 / AVX2 where the CPU has them (ifunc dispatch of saw_table_interp,
- * into which this is inlined), SSE2 otherwise. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-#define SAW_TABLE_CLONES __attribute__((target_clones("avx512f", "arch=haswell", "default")))
-#else
-#define SAW_TABLE_CLONES
-#endif
-
-_Static_assert(SAW_TABLE_NOUT == 18, "corner_sum handles records of 8 + 8 + 2 doubles");
+/* The 16-corner weighted sum over all outputs, one kernel per vector width (GCC vector
+ * extensions): a record of 18 doubles is 8 + 8 + 2 (AVX-512: one zmm per 8) or
+ * 4 + 4 + 4 + 4 + 2 (AVX2 / SSE2). The corners are summed into two independent partial sums
+ * (even and odd corners) held in named variables, so they stay in registers and the adds do
+ * not form one 16-long dependency chain; they are combined in a fixed order. Whether the
+ * compiler fuses multiply and add is left to its defaults (ISO C: no contraction). */
+_Static_assert(SAW_TABLE_NOUT == 18, "the kernels handle records of 18 doubles");
 typedef double v8d __attribute__((vector_size(64)));
+typedef double v4d __attribute__((vector_size(32)));
 typedef double v2d __attribute__((vector_size(16)));
 
-/* Macros, not functions: a v8d passed by value would change the ABI between clones. */
-#define LOAD_REC(r, x0, x1, x2)                                                               \
+/* Macros, not functions: a vector passed by value would change the ABI between ISAs. */
+#define LD(v, p) memcpy(&(v), (p), sizeof(v))
+#define ST(p, v) memcpy((p), &(v), sizeof(v))
+
+#define CORNER_SUM_8(base, off, w, out)                                                       \
     do {                                                                                      \
-        memcpy(&(x0), (r), sizeof(v8d));                                                      \
-        memcpy(&(x1), (r) + 8, sizeof(v8d));                                                  \
-        memcpy(&(x2), (r) + 16, sizeof(v2d));                                                 \
+        v8d e0, e1, o0, o1, x0, x1;                                                           \
+        v2d e2, o2, x2;                                                                       \
+        const double *r_ = (base) + (off)[0];                                                 \
+        LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                          \
+        e0 = (w)[0] * x0, e1 = (w)[0] * x1, e2 = (w)[0] * x2;                                 \
+        r_ = (base) + (off)[1];                                                               \
+        LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                          \
+        o0 = (w)[1] * x0, o1 = (w)[1] * x1, o2 = (w)[1] * x2;                                 \
+        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2) {                          \
+            r_ = (base) + (off)[c_];                                                          \
+            LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                      \
+            e0 += (w)[c_] * x0, e1 += (w)[c_] * x1, e2 += (w)[c_] * x2;                       \
+            r_ = (base) + (off)[c_ + 1];                                                      \
+            LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                      \
+            o0 += (w)[c_ + 1] * x0, o1 += (w)[c_ + 1] * x1, o2 += (w)[c_ + 1] * x2;           \
+        }                                                                                     \
+        e0 += o0, e1 += o1, e2 += o2;                                                         \
+        ST((out), e0), ST((out) + 8, e1), ST((out) + 16, e2);                                 \
     } while (0)
 
-static inline __attribute__((always_inline)) void corner_sum(const double *restrict base,
-                                                             const long *restrict off,
-                                                             const double *restrict w,
-                                                             double *restrict out)
-{
-    v8d a0[4], a1[4];
-    v2d a2[4];
-    for (int j = 0; j < 4; j++) {
-        v8d x0, x1;
-        v2d x2;
-        LOAD_REC(base + off[j], x0, x1, x2);
-        a0[j] = w[j] * x0;
-        a1[j] = w[j] * x1;
-        a2[j] = w[j] * x2;
-    }
-    for (int c = 4; c < 16; c += 4) {
-#pragma GCC unroll 4
-        for (int j = 0; j < 4; j++) {
-            v8d x0, x1;
-            v2d x2;
-            LOAD_REC(base + off[c + j], x0, x1, x2);
-            a0[j] += w[c + j] * x0;
-            a1[j] += w[c + j] * x1;
-            a2[j] += w[c + j] * x2;
-        }
-    }
-    v8d s0 = (a0[0] + a0[1]) + (a0[2] + a0[3]);
-    v8d s1 = (a1[0] + a1[1]) + (a1[2] + a1[3]);
-    v2d s2 = (a2[0] + a2[1]) + (a2[2] + a2[3]);
-    memcpy(out, &s0, sizeof s0);
-    memcpy(out + 8, &s1, sizeof s1);
-    memcpy(out + 16, &s2, sizeof s2);
-}
+#define CORNER_SUM_4(base, off, w, out)                                                       \
+    do {                                                                                      \
+        v4d e0, e1, e2, e3, o0, o1, o2, o3, x0, x1, x2, x3;                                   \
+        v2d e4, o4, x4;                                                                       \
+        const double *r_ = (base) + (off)[0];                                                 \
+        LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);         \
+        e0 = (w)[0] * x0, e1 = (w)[0] * x1, e2 = (w)[0] * x2, e3 = (w)[0] * x3;               \
+        e4 = (w)[0] * x4;                                                                     \
+        r_ = (base) + (off)[1];                                                               \
+        LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);         \
+        o0 = (w)[1] * x0, o1 = (w)[1] * x1, o2 = (w)[1] * x2, o3 = (w)[1] * x3;               \
+        o4 = (w)[1] * x4;                                                                     \
+        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2) {                          \
+            double we = (w)[c_], wo = (w)[c_ + 1];                                            \
+            r_ = (base) + (off)[c_];                                                          \
+            LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);     \
+            e0 += we * x0, e1 += we * x1, e2 += we * x2, e3 += we * x3, e4 += we * x4;        \
+            r_ = (base) + (off)[c_ + 1];                                                      \
+            LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);     \
+            o0 += wo * x0, o1 += wo * x1, o2 += wo * x2, o3 += wo * x3, o4 += wo * x4;        \
+        }                                                                                     \
+        e0 += o0, e1 += o1, e2 += o2, e3 += o3, e4 += o4;                                     \
+        ST((out), e0), ST((out) + 4, e1), ST((out) + 8, e2), ST((out) + 12, e3);              \
+        ST((out) + 16, e4);                                                                   \
+    } while (0)
 
-SAW_TABLE_CLONES
-int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
-                     double out[SAW_TABLE_NOUT])
+/* Everything of a query but the corner sum: range test, clamping, brackets, weights. Fills
+ * w (16 weights) and returns the offset of the cell's first record, or a negative status
+ * (SAW_E_DOMAIN, out set to NaN). *flags gets the clamp bits. */
+static inline __attribute__((always_inline)) long locate(const saw_table *t, saw_table_cursor *c,
+                                                         const double x[SAW_TABLE_NAXES],
+                                                         double out[SAW_TABLE_NOUT],
+                                                         double w[16], int *flags)
 {
-    int flags = 0;
     int cell[SAW_TABLE_NAXES];
     double tt[SAW_TABLE_NAXES];
+    double xc[SAW_TABLE_NAXES] = {x[0], x[1], x[2], x[3]};
     /* The range test for all axes first: the common in-range case takes one branch. */
     int inside = 1;
 #pragma GCC unroll 4
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
-        inside &= x[a] >= t->ai[a].lo && x[a] <= t->ai[a].hi;
-    double xc[SAW_TABLE_NAXES] = {x[0], x[1], x[2], x[3]};
+        inside &= (xc[a] >= t->ai[a].lo) & (xc[a] <= t->ai[a].hi);
+    *flags = 0;
     if (__builtin_expect(!inside, 0)) {
         for (int a = 0; a < SAW_TABLE_NAXES; a++) {
             const axis_info *ax = &t->ai[a];
-            if (xc[a] >= ax->lo && xc[a] <= ax->hi)
-                continue;
-            if (c->refuse || isnan(xc[a])) {
+            if (!(xc[a] >= ax->lo && xc[a] <= ax->hi) && (c->refuse || isnan(xc[a]))) {
                 for (int k = 0; k < SAW_TABLE_NOUT; k++)
                     out[k] = NAN;
                 c->queries++;
@@ -735,37 +747,125 @@ int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW
             if (xc[a] >= ax->lo && xc[a] <= ax->hi)
                 continue;
             xc[a] = xc[a] < ax->lo ? ax->lo : ax->hi;
-            flags |= SAW_TABLE_CLAMPED(a);
+            *flags |= SAW_TABLE_CLAMPED(a);
             c->clamped[a]++;
         }
     }
+    v4d num, den;
 #pragma GCC unroll 4
     for (int a = 0; a < SAW_TABLE_NAXES; a++) {
         const axis_info *ax = &t->ai[a];
         const int i = bracket(ax, xc[a], c->cell[a]);
         cell[a] = i;
-        /* Division, not a stored reciprocal: t = 1 exactly at the upper node, so a query on
-         * a node returns the node's values exactly. */
-        tt[a] = ax->n > 1 ? (xc[a] - ax->v[i]) / (ax->v[i + 1] - ax->v[i]) : 0.0;
+        const int two = ax->n > 1; /* a single-point axis has t = 0 */
+        num[a] = two ? xc[a] - ax->v[i] : 0.0;
+        den[a] = two ? ax->v[i + 1] - ax->v[i] : 1.0;
     }
+    /* Division, not a stored reciprocal: t = 1 exactly at the upper node, so a query on a
+     * node returns the node's values exactly. One vector division for the four axes. */
+    const v4d tv = num / den;
+    memcpy(tt, &tv, sizeof tt);
+#pragma GCC unroll 4
+    for (int a = 0; a < SAW_TABLE_NAXES; a++)
+        c->cell[a] = cell[a];
+    c->queries++;
     /* Weights w[q] = prod over axes of (bit ? t : 1 - t), bit 3 tef .. bit 0 speed, as the
      * product of a (tef, lef) factor and an (alpha, speed) factor. */
     const double ut = 1.0 - tt[0], ul = 1.0 - tt[1], ua = 1.0 - tt[2], uv = 1.0 - tt[3];
     const double hi[4] = {ut * ul, ut * tt[1], tt[0] * ul, tt[0] * tt[1]};
     const double lo[4] = {ua * uv, ua * tt[3], tt[2] * uv, tt[2] * tt[3]};
-    double w[16];
 #pragma GCC unroll 16
     for (int q = 0; q < 16; q++)
         w[q] = hi[q >> 2] * lo[q & 3];
-    const double *base =
-        t->data + node_index(t, cell[0], cell[1], cell[2], cell[3]) * SAW_TABLE_NOUT;
-    corner_sum(base, t->off, w, out);
-    for (int a = 0; a < SAW_TABLE_NAXES; a++)
-        c->cell[a] = cell[a];
-    c->queries++;
+    return (long)(node_index(t, cell[0], cell[1], cell[2], cell[3]) * SAW_TABLE_NOUT);
+}
+
+static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, const double *out,
+                                                        int flags)
+{
     if (isnan(out[0])) {
         flags |= SAW_TABLE_BADCELL;
         c->bad_cells++;
     }
     return flags;
+}
+
+/* One instance per ISA; the loader picks one for the CPU it runs on (t->interp). */
+#define INTERP_BODY(KERNEL)                                                                   \
+    double w[16];                                                                             \
+    int flags;                                                                                \
+    long base = locate(t, c, x, out, w, &flags);                                              \
+    if (base < 0)                                                                             \
+        return (int)base;                                                                     \
+    KERNEL(t->data + base, t->off, w, out);                                                   \
+    return finish(c, out, flags)
+
+static int interp_generic(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
+{
+    INTERP_BODY(CORNER_SUM_4);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SAW_TABLE_X86 1
+__attribute__((target("avx2"))) static int interp_avx2(const saw_table *t, saw_table_cursor *c,
+                                                       const double *x, double *out)
+{
+    INTERP_BODY(CORNER_SUM_4);
+}
+
+__attribute__((target("avx512f"))) static int interp_avx512(const saw_table *t,
+                                                            saw_table_cursor *c,
+                                                            const double *x, double *out)
+{
+    INTERP_BODY(CORNER_SUM_8);
+}
+#endif
+
+static void pick_kernel(saw_table *t)
+{
+    t->interp = interp_generic;
+    t->kernel_name = "sse2";
+#ifdef SAW_TABLE_X86
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx512f")) {
+        t->interp = interp_avx512;
+        t->kernel_name = "avx512f";
+    } else if (__builtin_cpu_supports("avx2")) {
+        t->interp = interp_avx2;
+        t->kernel_name = "avx2";
+    }
+#endif
+}
+
+int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
+                     double out[SAW_TABLE_NOUT])
+{
+    return t->interp(t, c, x, out);
+}
+
+const char *saw_table_kernel(const saw_table *t) { return t->kernel_name; }
+
+int saw_table_set_kernel(saw_table *t, const char *name, saw_error *err)
+{
+    if (!strcmp(name, "sse2")) {
+        t->interp = interp_generic;
+        t->kernel_name = "sse2";
+        return SAW_OK;
+    }
+#ifdef SAW_TABLE_X86
+    __builtin_cpu_init();
+    if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2")) {
+        t->interp = interp_avx2;
+        t->kernel_name = "avx2";
+        return SAW_OK;
+    }
+    if (!strcmp(name, "avx512f") && __builtin_cpu_supports("avx512f")) {
+        t->interp = interp_avx512;
+        t->kernel_name = "avx512f";
+        return SAW_OK;
+    }
+#endif
+    return saw_error_set(err, SAW_E_INVAL,
+                         "table kernel '%s' not available on this CPU/build (sse2 always is)",
+                         name);
 }

@@ -97,66 +97,60 @@ int main(void)
            SAW_TABLE_NOUT, (double)nn * SAW_TABLE_NOUT * 8 / 1e6, load_s * 1e3);
 
     enum { NQ = 1 << 20 };
-    double *q = malloc((size_t)NQ * 4 * sizeof *q);
-    double out[SAW_TABLE_NOUT], sink = 0;
-    saw_table_cursor c;
-
+    double *qr = malloc((size_t)NQ * 4 * sizeof *qr), *qt = malloc((size_t)NQ * 4 * sizeof *qt);
     /* Random points across the whole grid. */
     for (int i = 0; i < NQ; i++) {
-        q[4 * i + 0] = -10 + 20 * urand();
-        q[4 * i + 1] = -10 + 20 * urand();
-        q[4 * i + 2] = -4 + 14 * urand();
-        q[4 * i + 3] = 20 + 80 * urand();
+        qr[4 * i + 0] = -10 + 20 * urand();
+        qr[4 * i + 1] = -10 + 20 * urand();
+        qr[4 * i + 2] = -4 + 14 * urand();
+        qr[4 * i + 3] = 20 + 80 * urand();
     }
-    double best_rand = INFINITY;
-    for (int rep = 0; rep < 5; rep++) {
-        saw_table_cursor_init(&c, 0);
-        double t0 = saw_cli_now();
-        for (int i = 0; i < NQ; i++) {
-            saw_table_interp(t, &c, q + 4 * i, out);
-            sink += out[i % SAW_TABLE_NOUT];
-        }
-        double ns = (saw_cli_now() - t0) / NQ * 1e9;
-        if (ns < best_rand)
-            best_rand = ns;
-    }
-
     /* A trajectory: a roll manoeuvre sampled at 1 kHz, deflections and alpha varying
      * smoothly, the speed ramping 40 -> 72 m/s (Fig. 7's range). */
     for (int i = 0; i < NQ; i++) {
         double tt = 50.0 * i / NQ;
-        q[4 * i + 0] = 8 * sin(0.7 * tt);
-        q[4 * i + 1] = 6 * sin(0.3 * tt + 1);
-        q[4 * i + 2] = 3 + 2 * sin(0.2 * tt);
-        q[4 * i + 3] = 40 + 32 * tt / 50;
+        qt[4 * i + 0] = 8 * sin(0.7 * tt);
+        qt[4 * i + 1] = 6 * sin(0.3 * tt + 1);
+        qt[4 * i + 2] = 3 + 2 * sin(0.2 * tt);
+        qt[4 * i + 3] = 40 + 32 * tt / 50;
     }
-    double best_traj = INFINITY;
-    for (int rep = 0; rep < 5; rep++) {
-        saw_table_cursor_init(&c, 0);
-        double t0 = saw_cli_now();
-        for (int i = 0; i < NQ; i++) {
-            saw_table_interp(t, &c, q + 4 * i, out);
-            sink += out[i % SAW_TABLE_NOUT];
+    const char *chosen = saw_table_kernel(t);
+    const char *names[3] = {"avx512f", "avx2", "sse2"};
+    double sink = 0, best_rand = 0, best_traj = 0, best_same = 0;
+    printf("kernel chosen for this CPU: %s\n", chosen);
+    printf("kernel    random [ns]  trajectory [ns]  same cell [ns]\n");
+    for (int kn = 0; kn < 3; kn++) {
+        if (saw_table_set_kernel(t, names[kn], &e) != SAW_OK)
+            continue;
+        double br = INFINITY, bt = INFINITY, bs = INFINITY;
+        double out[SAW_TABLE_NOUT];
+        saw_table_cursor c;
+        for (int rep = 0; rep < 5; rep++) {
+            for (int mode = 0; mode < 3; mode++) {
+                const double *q = mode == 0 ? qr : qt;
+                double xs[4] = {1.3, 2.7, 3.1, 55.5};
+                saw_table_cursor_init(&c, 0);
+                double t0 = saw_cli_now();
+                for (int i = 0; i < NQ; i++) {
+                    if (mode == 2) { /* the same cell over and over: arithmetic only */
+                        xs[3] = 55.5 + 1e-9 * (i & 1023);
+                        saw_table_interp(t, &c, xs, out);
+                    } else {
+                        saw_table_interp(t, &c, q + 4 * i, out);
+                    }
+                    sink += out[i % SAW_TABLE_NOUT];
+                }
+                double ns = (saw_cli_now() - t0) / NQ * 1e9;
+                double *b = mode == 0 ? &br : mode == 1 ? &bt : &bs;
+                if (ns < *b)
+                    *b = ns;
+            }
         }
-        double ns = (saw_cli_now() - t0) / NQ * 1e9;
-        if (ns < best_traj)
-            best_traj = ns;
+        printf("%-8s  %11.1f  %15.1f  %14.1f\n", names[kn], br, bt, bs);
+        if (!strcmp(names[kn], chosen))
+            best_rand = br, best_traj = bt, best_same = bs;
     }
-    /* The same point over and over: the pure arithmetic cost, everything in L1. */
-    double best_same = INFINITY;
-    for (int rep = 0; rep < 5; rep++) {
-        saw_table_cursor_init(&c, 0);
-        double xs[4] = {1.3, 2.7, 3.1, 55.5};
-        double t0 = saw_cli_now();
-        for (int i = 0; i < NQ; i++) {
-            xs[3] = 55.5 + 1e-9 * (i & 1023);
-            saw_table_interp(t, &c, xs, out);
-            sink += out[i % SAW_TABLE_NOUT];
-        }
-        double ns = (saw_cli_now() - t0) / NQ * 1e9;
-        if (ns < best_same)
-            best_same = ns;
-    }
+    saw_table_set_kernel(t, chosen, &e);
     double lat = memory_latency_ns(nn * SAW_TABLE_NOUT * sizeof(double));
     double lat_big = memory_latency_ns((size_t)256 << 20);
 
@@ -171,7 +165,8 @@ int main(void)
            "cache lines, fetched in parallel)\n",
            best_rand / lat);
     printf("(checksum %g)\n", sink);
-    free(q);
+    free(qr);
+    free(qt);
     saw_table_free(t);
     return 0;
 }

@@ -270,6 +270,47 @@ Test(table, agrees_with_independent_interpolator)
     saw_table_free(t);
 }
 
+/* Every vector kernel the CPU has computes the same interpolant (to round-off; each sums in
+ * the same order, the ISA only changes the vector width). */
+Test(table, kernels_agree)
+{
+    const char *p = pathf("kern.h5");
+    double *data = make_table(p, 1, -1, 0);
+    saw_table *t = load_ok(p, NULL);
+    saw_sweep_grid g = grid();
+    const char *names[3] = {"sse2", "avx2", "avx512f"};
+    int tried = 0;
+    for (int n = 0; n < 3; n++) {
+        saw_error e;
+        if (saw_table_set_kernel(t, names[n], &e) != SAW_OK) {
+            cr_assert_neq(n, 0, "sse2 must always be available: %s", e.msg);
+            continue;
+        }
+        cr_assert_str_eq(saw_table_kernel(t), names[n]);
+        tried++;
+        saw_table_cursor c;
+        saw_table_cursor_init(&c, 0);
+        srand(3);
+        for (int q = 0; q < 2000; q++) {
+            double x[4] = {-12 + 24.0 * rand() / RAND_MAX, -5 + 10.0 * rand() / RAND_MAX,
+                           -5 + 16.0 * rand() / RAND_MAX, 18 + 34.0 * rand() / RAND_MAX};
+            double out[SAW_TABLE_NOUT];
+            cr_assert_geq(saw_table_interp(t, &c, x, out), 0);
+            double xc[4];
+            for (int a = 0; a < 4; a++)
+                xc[a] = fmin(fmax(x[a], g.v[a][0]), g.v[a][g.n[a] - 1]);
+            for (int k = 0; k < SAW_TABLE_NOUT; k++)
+                cr_assert_lt(fabs(out[k] - ref_interp(data, &g, xc, k)), 1e-14 * 16,
+                             "%s q %d k %d", names[n], q, k);
+        }
+    }
+    saw_error e;
+    cr_assert_eq(saw_table_set_kernel(t, "mmx", &e), SAW_E_INVAL);
+    cr_assert_geq(tried, 1);
+    free(data);
+    saw_table_free(t);
+}
+
 /* Out of range: clamp (value at the clamped point, flag, counter per axis) or refuse. */
 Test(table, clamping_and_refusing_at_edges)
 {

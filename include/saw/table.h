@@ -116,6 +116,11 @@ int saw_table_axis_uniform(const saw_table *t, int axis);
 /* Root attributes in name order: count, i-th name (NULL if out of range). */
 int saw_table_attr_count(const saw_table *t);
 const char *saw_table_attr_name(const saw_table *t, int i);
+/* Vector ISA of the interpolation kernel chosen at load: "avx512f", "avx2" or "sse2". */
+const char *saw_table_kernel(const saw_table *t);
+/* Force one kernel ("sse2", "avx2", "avx512f") for tests and benchmarks; SAW_E_INVAL if the
+ * CPU or build lacks it. Call before the table is shared between threads. */
+int saw_table_set_kernel(saw_table *t, const char *name, saw_error *err);
 /* Number of grid nodes (product of the axis lengths). */
 long saw_table_nodes(const saw_table *t);
 
