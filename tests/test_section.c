@@ -702,6 +702,28 @@ Test(section, eval_is_thread_safe_read_only)
     saw_airfoil_free(&af);
 }
 
+Test(section, create_is_reentrant)
+{
+    /* sections built concurrently (as the aero model prepares them) equal serial builds */
+    saw_airfoil af = load("NACA2412");
+    double serial[8], par[8];
+    for (int pass = 0; pass < 2; pass++) {
+        double *out = pass ? par : serial;
+#pragma omp parallel for num_threads(pass ? 4 : 1)
+        for (int k = 0; k < 8; k++) {
+            saw_section_options o = opts(100);
+            o.tef_deg = k - 3.0, o.lef_deg = 3.0 - k, o.te_shape = k % 2;
+            saw_section *s = NULL;
+            saw_error e;
+            out[k] = saw_section_create(&s, &af, &o, &e) == SAW_OK ? coef_of(s, 2, 0.3).cm_ref : NAN;
+            saw_section_free(s);
+        }
+    }
+    for (int k = 0; k < 8; k++)
+        cr_assert(serial[k] == par[k], "section %d: %.17g vs %.17g", k, serial[k], par[k]);
+    saw_airfoil_free(&af);
+}
+
 /* ------------------------------------------------------------------ deflected geometry */
 
 /* Largest turning angle [rad] between neighbouring panels at nodes with |x - xc| < w. */
