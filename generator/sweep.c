@@ -37,6 +37,7 @@ void saw_sweep_options_default(saw_sweep_options *o)
     memset(o, 0, sizeof *o);
     o->threads = 0;
     o->warm_start = 1;
+    o->shared_prepare = 1;
 }
 
 /* ---------------------------------------------------------------------------------------
@@ -474,12 +475,20 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
             pt_te[i * nl + j] = res->grid.v[0][i];
             pt_le[i * nl + j] = res->grid.v[1][j];
         }
-    /* Shared: every (tef, lef) pair's sections factored here, serially, and read by all
-     * threads. Otherwise each pair is swept whole by one thread, whose workspace factors the
-     * pair's sections on first use: still once per pair, but in parallel (the serial
-     * prepare is about half of the one-thread sweep, which caps the speedup). */
+    /* Shared (default): every (tef, lef) pair's sections factored here, before the sweep,
+     * by saw_aero_model_prepare (itself OpenMP-parallel, given the sweep's thread count),
+     * and read by all threads. Otherwise each pair is swept whole by one thread, whose
+     * workspace factors the pair's sections on first use: also once per pair and in
+     * parallel, without the separate stage. */
     if (o->shared_prepare) {
+#ifdef _OPENMP
+        int team = omp_get_max_threads();
+        omp_set_num_threads(nth);
+#endif
         rc = saw_aero_model_prepare(model, npair, pt_te, pt_le, err);
+#ifdef _OPENMP
+        omp_set_num_threads(team);
+#endif
         if (rc != SAW_OK)
             goto out;
     }

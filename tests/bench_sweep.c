@@ -2,7 +2,7 @@
  * wall time, points per second, the 2-thread speedup, and the fraction of time in each
  * stage (model, section factoring, Newton solves, HDF5 write). Targets (issue 5): the
  * default grid in under 30 s with 2 threads, a 2-thread speedup of at least 1.8. Also the
- * serial shared-prepare variant (every pair's sections factored up front, shared) for
+ * per-pair variant (no shared prepare stage: each thread factors the pairs it sweeps) for
  * comparison, and the mean Newton iterations with and without warm starts. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -84,8 +84,8 @@ int main(void)
            w.tef_deg.n, w.lef_deg.spec, w.lef_deg.n, w.alpha_deg.spec, w.alpha_deg.n,
            w.speed_m_s.spec, w.speed_m_s.n);
     figures f1, f2, fs1, fs2, fc;
-    if (sweep(&w, 1, 1, 0, 1, &f1) || sweep(&w, 2, 1, 0, 1, &f2) || sweep(&w, 1, 1, 1, 0, &fs1) ||
-        sweep(&w, 2, 1, 1, 0, &fs2) || sweep(&w, 2, 0, 0, 0, &fc))
+    if (sweep(&w, 1, 1, 1, 1, &f1) || sweep(&w, 2, 1, 1, 1, &f2) || sweep(&w, 1, 1, 0, 0, &fs1) ||
+        sweep(&w, 2, 1, 0, 0, &fs2) || sweep(&w, 2, 0, 1, 0, &fc))
         return 1;
     print("1 thread", &f1);
     print("2 threads", &f2);
@@ -95,10 +95,9 @@ int main(void)
     printf("inside the 1-thread solves (aero timing): section loads %.1f%%, assembly %.1f%%, "
            "LU factor/solve %.1f%% of %.2f s timed\n",
            100 * f1.section_s / cpu, 100 * f1.assembly_s / cpu, 100 * f1.factor_s / cpu, cpu);
-    print("shared prepare, 1 thread", &fs1);
-    print("shared prepare, 2 threads", &fs2);
-    printf("shared-prepare speedup: %.2f (its serial factoring stage caps it)\n",
-           fs1.wall_s / fs2.wall_s);
+    print("per-pair factoring, 1 thread", &fs1);
+    print("per-pair factoring, 2 thr.", &fs2);
+    printf("per-pair factoring speedup: %.2f\n", fs1.wall_s / fs2.wall_s);
     printf("mean Newton iterations: %.2f warm-started along speed, %.2f cold (2-thread wall "
            "%.2f s cold)\n",
            f2.mean_iter, fc.mean_iter, fc.wall_s);

@@ -7,8 +7,8 @@
  *   node(it, il, ia, iv) = ((it*n_lef + il)*n_alpha + ia)*n_speed + iv
  *   data[node*SAW_TABLE_NOUT + k]   (k = SAW_T_* of saw/table.h)
  *
- * Determinism: the sweep parallelises over (tef, lef) pairs (or single (tef, lef, alpha)
- * lines, with shared_prepare) and walks the speed axis sequentially inside a line, each point warm-started from the previous speed of the same
+ * Determinism: the sweep parallelises over (tef, lef, alpha) speed lines (or whole (tef, lef)
+ * pairs without shared_prepare) and walks the speed axis sequentially inside a line, each point warm-started from the previous speed of the same
  * line (or cold at the line's first speed). Every point's warm-start chain is therefore the
  * same whatever the thread count, and so are the values, bit for bit.
  *
@@ -64,10 +64,10 @@ typedef void (*saw_sweep_progress_fn)(long done, long total, void *ctx);
 typedef struct saw_sweep_options {
     int threads;                   /* OpenMP threads; <= 0: the OpenMP default */
     int warm_start;                /* 1 (default): warm-start each speed from the previous */
-    int shared_prepare;            /* 1: factor every (tef, lef) pair's sections up front,
-                                      serially, shared by all threads (saw_aero_model_prepare);
-                                      0 (default): each pair swept whole by one thread, its
-                                      workspace factoring them on first use (in parallel).
+    int shared_prepare;            /* 1 (default): factor every (tef, lef) pair's sections
+                                      up front (saw_aero_model_prepare, OpenMP with `threads`),
+                                      shared read-only by all threads; 0: each pair swept whole
+                                      by one thread, its workspace factoring them on first use.
                                       Values are identical either way. */
     int timing;                    /* 1: collect the solver's cost split into res->aero */
     volatile sig_atomic_t *stop;   /* if non-NULL, polled: nonzero stops with SAW_E_INTR */
