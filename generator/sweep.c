@@ -485,12 +485,19 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
         int team = omp_get_max_threads();
         omp_set_num_threads(nth);
 #endif
-        rc = saw_aero_model_prepare(model, npair, pt_te, pt_le, err);
+        /* One tef row at a time, so that a stop request is seen within a row. */
+        for (int i = 0; i < nt && rc == SAW_OK && !(o->stop && *o->stop); i++)
+            rc = saw_aero_model_prepare(model, nl, pt_te + (size_t)i * nl, pt_le + (size_t)i * nl,
+                                        err);
 #ifdef _OPENMP
         omp_set_num_threads(team);
 #endif
         if (rc != SAW_OK)
             goto out;
+        if (o->stop && *o->stop) {
+            rc = saw_error_set(err, SAW_E_INTR, "sweep: interrupted while factoring sections");
+            goto out;
+        }
     }
     const int ndof = saw_aero_model_ndof(model);
     for (int k = 0; k < nth; k++) {
