@@ -117,4 +117,31 @@ install: all
 clean:
 	rm -rf build out
 
+# ---- reliability: fuzzing and memcheck (issue 9; tests/fuzz/README.md) -------------------
+# `make fuzz [FUZZ_SECONDS=60]`: every libFuzzer target tests/fuzz/fuzz_<t>.c, built with
+# clang (-fsanitize=fuzzer,address,undefined) against the library sources compiled by clang
+# into FUZZ_BUILD, runs FUZZ_SECONDS on its corpus; fails on any finding.
+# `make valgrind`: the whole test suite under valgrind memcheck (tests/valgrind.supp).
+FUZZ_SECONDS ?= 60
+FUZZ_BUILD   ?= build/fuzz
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=undefined
+FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
+VG_BUILD     ?= build/valgrind
+.PHONY: fuzz fuzz-bins valgrind
+
+fuzz: all
+	$(MAKE) BUILD=$(FUZZ_BUILD) CC=clang OPT="-O1 -g -fno-omit-frame-pointer" \
+	  SAN="-fsanitize=fuzzer-no-link $(FUZZ_SAN)" fuzz-bins
+	sh tools/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(abspath $(BUILD))/saw-gen $(FUZZ_TARGETS)
+
+fuzz-bins: $(addprefix $(BUILD)/fuzz_,$(FUZZ_TARGETS))
+
+$(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(GEN_LIB) $(RT_LIB)
+	$(CC) $(CFLAGS) -fsanitize=fuzzer -o $@ $< $(GEN_LIB) $(RT_LIB) $(LDFLAGS) $(LDLIBS)
+
+# Valgrind needs an uninstrumented build; Criterion's workers are followed into.
+valgrind:
+	$(MAKE) BUILD=$(VG_BUILD) OPT="-O1 -g" all $(patsubst tests/%.c,$(VG_BUILD)/tests/%,$(TEST_SRC))
+	sh tools/valgrind.sh $(abspath $(VG_BUILD)) $(patsubst tests/%.c,%,$(TEST_SRC))
+
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
