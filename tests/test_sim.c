@@ -429,7 +429,7 @@ static void log_windows(const char *name, const saw_sim_metrics *m)
     }
 }
 
-Test(sim_paper, allocate_tracks_every_step_through_the_schedule, .timeout = 240)
+Test(sim, paper_allocate_tracks_every_step_through_the_schedule)
 {
     saw_table *t = coarse_table(NULL);
     saw_sim_metrics m;
@@ -448,7 +448,7 @@ Test(sim_paper, allocate_tracks_every_step_through_the_schedule, .timeout = 240)
     saw_table_free(t);
 }
 
-Test(sim_paper, te_reversal_tracks_every_step_away_from_the_reversal_speed, .timeout = 240)
+Test(sim, paper_te_reversal_tracks_every_step_away_from_the_reversal_speed)
 {
     saw_table *t = coarse_table(NULL);
     saw_sim_metrics m;
@@ -474,7 +474,7 @@ Test(sim_paper, te_reversal_tracks_every_step_away_from_the_reversal_speed, .tim
     saw_table_free(t);
 }
 
-Test(sim_paper, te_loses_tracking_past_the_reversal_speed, .timeout = 240)
+Test(sim, paper_te_loses_tracking_past_the_reversal_speed)
 {
     saw_table *t = coarse_table(NULL);
     saw_sim_metrics m;
@@ -500,7 +500,7 @@ Test(sim_paper, te_loses_tracking_past_the_reversal_speed, .timeout = 240)
     saw_table_free(t);
 }
 
-Test(sim_paper, trim_curve_puts_lift_equal_to_weight, .timeout = 240)
+Test(sim, paper_trim_curve_puts_lift_equal_to_weight)
 {
     saw_table *t = coarse_table(NULL);
     saw_scenario sc;
@@ -534,7 +534,7 @@ Test(sim_paper, trim_curve_puts_lift_equal_to_weight, .timeout = 240)
     saw_table_free(t);
 }
 
-Test(sim_paper, dryden_gusts_enter_and_depend_only_on_seed_and_run, .timeout = 240)
+Test(sim, paper_dryden_gusts_enter_and_depend_only_on_seed_and_run)
 {
     saw_table *t = coarse_table(NULL);
     saw_scenario sc;
@@ -595,7 +595,7 @@ Test(sim_paper, dryden_gusts_enter_and_depend_only_on_seed_and_run, .timeout = 2
     saw_table_free(t);
 }
 
-Test(sim_paper, direct_solves_agree_with_the_table, .timeout = 300)
+Test(sim, paper_direct_solves_agree_with_the_table)
 {
     saw_wing w;
     saw_table *t = coarse_table(&w);
