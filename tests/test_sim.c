@@ -357,6 +357,7 @@ Test(sim, create_refuses_missing_pieces)
 
 /* ---- closed loop on the default wing's table (issue 6 "Must show") ------------------- */
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "saw/config.h"
@@ -657,4 +658,119 @@ Test(sim, paper_direct_solves_agree_with_the_table)
     saw_config_free(&w);
     saw_scenario_free(&sc);
     saw_table_free(t);
+}
+
+Test(sim, lateral_terms_of_eq6_shift_the_steady_roll_rate)
+{
+    /* P control with r' = N_p p + N_r r and p' += L_r r (L_beta = 0): the steady state of
+     * the linear system is p = Kp r0 / (Kp - L_p + L_r N_p / N_r) */
+    const double kp = 8, Lr = 1.5, Np = -0.6, Nr = -1.2;
+    char extra[512];
+    snprintf(extra, sizeof extra,
+             "[lateral]\nenabled = true\nL_r_per_s = %g\nN_p_per_s = %g\nN_r_per_s = %g\n",
+             Lr, Np, Nr);
+    saw_scenario sc;
+    saw_error err = {0};
+    saw_sim *sim = make(&sc, lin_text("te", 1e-3, kp, 0, 15.0, extra), &err);
+    size_t nr = saw_sim_trace_rows(&sc);
+    saw_sim_trace tr = {calloc(nr * SAW_SIM_NCOL, sizeof(double)), nr, 0, 0};
+    saw_sim_metrics m;
+    cr_assert_eq(saw_sim_run(sim, 1, 0, NULL, &tr, &m, &err), SAW_OK, "%s", err.msg);
+    double pend = tr.rows[(nr - 1) * SAW_SIM_NCOL + SAW_SIM_C_P];
+    double expect = kp * 2 / (kp - LP + Lr * Np / Nr);
+    double plain = kp * 2 / (kp - LP);
+    cr_expect_float_eq(pend, expect, 1e-6, "p_end %g vs %g (without eq. (6) terms %g)", pend,
+                       expect, plain);
+    free(tr.rows);
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+}
+
+/* ---- the program: saw-sim run ---------------------------------------------------------- */
+
+static int sh(const char *cmd, char *out, size_t n)
+{
+    FILE *p = popen(cmd, "r");
+    cr_assert_not_null(p);
+    size_t k = fread(out, 1, n - 1, p);
+    out[k] = 0;
+    int st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static const char *bin(void)
+{
+    const char *b = getenv("SAW_BIN");
+    cr_assert(b && *b, "SAW_BIN must point at the programs");
+    return b;
+}
+
+Test(sim, saw_sim_run_help_usage_and_exit_codes)
+{
+    char cmd[2048], out[65536];
+    snprintf(cmd, sizeof cmd, "%s/saw-sim run --help", bin());
+    cr_expect_eq(sh(cmd, out, sizeof out), 0);
+    const char *flags[] = {"--tables", "--scenario", "--strategy", "--aero", "--config",
+                           "--seed", "--output", "--json", "--help"};
+    for (size_t i = 0; i < sizeof flags / sizeof flags[0]; i++)
+        cr_expect(strstr(out, flags[i]), "--help lists %s", flags[i]);
+    /* bad usage: exit 2, one line on stderr */
+    snprintf(cmd, sizeof cmd, "%s/saw-sim run -o /tmp/x.csv 2>&1 >/dev/null", bin());
+    cr_expect_eq(sh(cmd, out, sizeof out), 2);
+    cr_expect(strstr(out, "saw-sim run: --scenario is required"), "%s", out);
+    cr_expect_eq(strchr(out, '\n'), out + strlen(out) - 1, "one line: %s", out);
+    snprintf(cmd, sizeof cmd,
+             "%s/saw-sim run --scenario tables/paper.ini --strategy fast -o /tmp/x.csv 2>&1",
+             bin());
+    cr_expect_eq(sh(cmd, out, sizeof out), 2);
+    cr_expect(strstr(out, "--strategy: must be te, le, te-reversal or allocate"), "%s", out);
+    /* bad scenario: its file:line message */
+    char scn[256];
+    snprintf(scn, sizeof scn, "/tmp/saw_test_sim_%d.ini", (int)getpid());
+    FILE *f = fopen(scn, "w");
+    fputs("[speed]\ninitial_m_s = 40\n[sim]\nduration_s = -2\n", f);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "%s/saw-sim run --scenario %s --aero linear -o /tmp/x.csv 2>&1",
+             bin(), scn);
+    cr_expect_eq(sh(cmd, out, sizeof out), 2);
+    cr_expect(strstr(out, ":4: sim.duration_s: must be > 0, got '-2'"), "%s", out);
+    remove(scn);
+}
+
+Test(sim, saw_sim_run_linear_writes_csv_and_json)
+{
+    char scn[256], csv[256], cmd[2048], out[65536];
+    snprintf(scn, sizeof scn, "/tmp/saw_test_sim_lin_%d.ini", (int)getpid());
+    snprintf(csv, sizeof csv, "/tmp/saw_test_sim_lin_%d.csv", (int)getpid());
+    FILE *f = fopen(scn, "w");
+    fputs(lin_text("te", 1e-2, 8, 0, 2.0, NULL), f);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "%s/saw-sim run --scenario %s -o %s --json", bin(), scn, csv);
+    cr_assert_eq(sh(cmd, out, sizeof out), 0, "%s", out);
+    cr_expect(strstr(out, "\"strategy\":\"te\""), "%s", out);
+    cr_expect(strstr(out, "\"aero\":\"linear\""), "%s", out);
+    cr_expect(strstr(out, "\"rows\":201"), "%s", out);
+    cr_expect(strstr(out, "\"step_windows\":[{\"t0_s\":0"), "%s", out);
+    f = fopen(csv, "r");
+    cr_assert_not_null(f);
+    char line[4096];
+    cr_assert_not_null(fgets(line, sizeof line, f));
+    cr_expect(strncmp(line, "t_s,V_m_s,q_Pa,alpha_deg,p_ref_deg_s,p_deg_s,phi_deg,", 52) == 0,
+              "%s", line);
+    cr_expect(strstr(line, "u_g_m_s,w_g_m_s,p_g_deg_s,te_reversed"), "%s", line);
+    int rows = 0;
+    double last_p = 0;
+    while (fgets(line, sizeof line, f)) {
+        rows++;
+        double t, V, q, a, pr, p;
+        cr_assert_eq(sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf", &t, &V, &q, &a, &pr, &p), 6);
+        last_p = p;
+    }
+    fclose(f);
+    cr_expect_eq(rows, 201);
+    double pa, phia;
+    analytic(8, 0, 2, 2.0, &pa, &phia); /* deg/s in, deg/s out: the P response is linear */
+    cr_expect_float_eq(last_p, pa, 1e-6, "p(2 s) %g vs eq. (8) %g", last_p, pa);
+    remove(scn);
+    remove(csv);
 }
