@@ -307,11 +307,12 @@ static void sb_put(sbuf *s, const char *p, size_t n)
 
 static void sb_str(sbuf *s, const char *p) { sb_put(s, p, strlen(p)); }
 
-/* Up to 3 edits: the 5 parameters in [controller] and the strategy in [sim]. */
+/* One edit of saw_tune_set_keys and what pass 1 found about it. */
 typedef struct edit {
-    const char *sec, *key;
-    char val[64];
-    int found;
+    const saw_tune_kv *kv;
+    int found;              /* key lines of it in the text */
+    size_t ins_at;          /* start of the last header/key line of its section's last
+                               block ((size_t)-1: the text has no such section) */
 } edit;
 
 static void put_line_with(sbuf *o, const char *t, const line_view *L, const char *val)
@@ -333,117 +334,100 @@ static void put_line_with(sbuf *o, const char *t, const line_view *L, const char
     sb_put(o, t + ws, L->next - ws);
 }
 
-int saw_tune_rewrite(const char *text, const char *name, const saw_tune_gains *g,
-                     unsigned mask, int strategy, char **out, saw_error *err)
+static void put_new_key(sbuf *o, const saw_tune_kv *kv)
+{
+    sb_str(o, kv->key);
+    sb_str(o, " = ");
+    sb_str(o, kv->value);
+    sb_str(o, " ; set by saw-sim tune\n");
+}
+
+static void copy_section_name(const char *t, const line_view *L, char *cur, size_t cap)
+{
+    size_t n = L->b - L->a < cap - 1 ? L->b - L->a : cap - 1;
+    memcpy(cur, t + L->a, n);
+    cur[n] = '\0';
+}
+
+int saw_tune_set_keys(const char *text, const char *name, int n, const saw_tune_kv *kv,
+                      char **out, saw_error *err)
 {
     *out = NULL;
-    edit ed[SAW_TUNE_NPAR + 1];
-    int ne = 0;
-    for (int i = 0; i < SAW_TUNE_NPAR; i++)
-        if (mask & (1u << i)) {
-            if (!isfinite(g->v[i]))
-                return saw_error_set(err, SAW_E_INVAL, "%s: controller.%s: not finite (%g)",
-                                     name, saw_tune_param_names[i], g->v[i]);
-            ed[ne].sec = "controller";
-            ed[ne].key = saw_tune_param_names[i];
-            snprintf(ed[ne].val, sizeof ed[ne].val, "%.6g", g->v[i]);
-            ed[ne].found = 0;
-            ne++;
-        }
-    if (strategy >= 0) {
-        if (strategy >= SAW_STRAT_N)
-            return saw_error_set(err, SAW_E_INVAL, "%s: unknown strategy %d", name, strategy);
-        ed[ne].sec = "sim";
-        ed[ne].key = "strategy";
-        snprintf(ed[ne].val, sizeof ed[ne].val, "%s", saw_scenario_strategy_name(strategy));
-        ed[ne].found = 0;
-        ne++;
+    if (n < 0 || n > SAW_TUNE_MAX_KV)
+        return saw_error_set(err, SAW_E_INVAL, "%s: at most %d keys to set, got %d", name,
+                             SAW_TUNE_MAX_KV, n);
+    edit ed[SAW_TUNE_MAX_KV];
+    for (int i = 0; i < n; i++) {
+        if (!kv[i].section[0] || !kv[i].key[0] || strpbrk(kv[i].value, "\n;") ||
+            strpbrk(kv[i].key, "\n=:[]"))
+            return saw_error_set(err, SAW_E_INVAL, "%s: [%s] %s = '%s': not a valid key/value",
+                                 name, kv[i].section, kv[i].key, kv[i].value);
+        ed[i] = (edit){&kv[i], 0, (size_t)-1};
     }
-    /* pass 1: which keys exist, and the end of the last key line of each section's last
-     * block (where a missing key goes) */
-    static const char *const secs[2] = {"controller", "sim"};
-    size_t ins_at[2] = {(size_t)-1, (size_t)-1};
+    /* pass 1: which keys exist; where a missing key goes (after its section's last line
+     * that is a header or a key, in the section's last block) */
     char cur[128] = "";
     for (size_t pos = 0; text[pos];) {
         line_view L;
         line_at(text, pos, &L);
-        if (L.kind == 1) {
-            size_t n = L.b - L.a < sizeof cur - 1 ? L.b - L.a : sizeof cur - 1;
-            memcpy(cur, text + L.a, n);
-            cur[n] = '\0';
-        }
-        /* the section's header (a block with no key yet) or its latest key line */
-        if (L.kind >= 1)
-            for (int k = 0; k < 2; k++)
-                if (!strcmp(cur, secs[k]))
-                    ins_at[k] = L.start;
-        if (L.kind == 2)
-            for (int i = 0; i < ne; i++)
-                if (!strcmp(cur, ed[i].sec) && span_is(text, L.a, L.b, ed[i].key))
+        if (L.kind == 1)
+            copy_section_name(text, &L, cur, sizeof cur);
+        for (int i = 0; i < n && L.kind >= 1; i++)
+            if (!strcmp(cur, ed[i].kv->section)) {
+                ed[i].ins_at = L.start;
+                if (L.kind == 2 && span_is(text, L.a, L.b, ed[i].kv->key))
                     ed[i].found++;
-        pos = L.next;
-    }
-    for (int i = 0; i < ne; i++)
-        if (ed[i].found > 1)
-            return saw_error_set(err, SAW_E_INVAL, "%s: %s.%s: duplicate key", name, ed[i].sec,
-                                 ed[i].key);
-
-    /* pass 2: copy, replacing values; missing keys after their section's last key line */
-    sbuf o = {0};
-    strcpy(cur, "");
-    for (size_t pos = 0; text[pos];) {
-        line_view L;
-        line_at(text, pos, &L);
-        if (L.kind == 1) {
-            size_t n = L.b - L.a < sizeof cur - 1 ? L.b - L.a : sizeof cur - 1;
-            memcpy(cur, text + L.a, n);
-            cur[n] = '\0';
-        }
-        int done = 0;
-        if (L.kind == 2)
-            for (int i = 0; i < ne && !done; i++)
-                if (!strcmp(cur, ed[i].sec) && span_is(text, L.a, L.b, ed[i].key)) {
-                    put_line_with(&o, text, &L, ed[i].val);
-                    done = 1;
-                }
-        if (!done)
-            sb_put(&o, text + L.start, L.next - L.start);
-        for (int k = 0; k < 2; k++)
-            if (L.start == ins_at[k]) {
-                if (text[L.end] != '\n')
-                    sb_str(&o, "\n");
-                for (int i = 0; i < ne; i++)
-                    if (!ed[i].found && !strcmp(ed[i].sec, secs[k])) {
-                        sb_str(&o, ed[i].key);
-                        sb_str(&o, " = ");
-                        sb_str(&o, ed[i].val);
-                        sb_str(&o, " ; set by saw-sim tune\n");
-                        ed[i].found = 1;
-                    }
             }
         pos = L.next;
     }
-    for (int k = 0; k < 2; k++) { /* sections the text lacks */
-        int need = 0;
-        for (int i = 0; i < ne; i++)
-            need |= !ed[i].found && !strcmp(ed[i].sec, secs[k]);
-        if (!need)
+    for (int i = 0; i < n; i++)
+        if (ed[i].found > 1)
+            return saw_error_set(err, SAW_E_INVAL, "%s: %s.%s: duplicate key", name,
+                                 ed[i].kv->section, ed[i].kv->key);
+
+    /* pass 2: copy, replacing values, inserting the missing keys */
+    sbuf o = {0};
+    cur[0] = '\0';
+    for (size_t pos = 0; text[pos];) {
+        line_view L;
+        line_at(text, pos, &L);
+        if (L.kind == 1)
+            copy_section_name(text, &L, cur, sizeof cur);
+        int done = 0;
+        for (int i = 0; i < n && L.kind == 2 && !done; i++)
+            if (!strcmp(cur, ed[i].kv->section) && span_is(text, L.a, L.b, ed[i].kv->key)) {
+                put_line_with(&o, text, &L, ed[i].kv->value);
+                done = 1;
+            }
+        if (!done)
+            sb_put(&o, text + L.start, L.next - L.start);
+        int nl = text[L.end] == '\n';
+        for (int i = 0; i < n; i++)
+            if (!ed[i].found && ed[i].ins_at == L.start) {
+                if (!nl)
+                    sb_str(&o, "\n");
+                nl = 1;
+                put_new_key(&o, ed[i].kv);
+                ed[i].found = 1;
+            }
+        pos = L.next;
+    }
+    /* sections the text lacks, in the order of their first key */
+    for (int i = 0; i < n; i++) {
+        if (ed[i].found)
             continue;
         if (o.n && o.p[o.n - 1] != '\n')
             sb_str(&o, "\n");
         sb_str(&o, "\n[");
-        sb_str(&o, secs[k]);
+        sb_str(&o, ed[i].kv->section);
         sb_str(&o, "]\n");
-        for (int i = 0; i < ne; i++)
-            if (!ed[i].found && !strcmp(ed[i].sec, secs[k])) {
-                sb_str(&o, ed[i].key);
-                sb_str(&o, " = ");
-                sb_str(&o, ed[i].val);
-                sb_str(&o, " ; set by saw-sim tune\n");
-                ed[i].found = 1;
+        for (int j = i; j < n; j++)
+            if (!ed[j].found && !strcmp(ed[j].kv->section, ed[i].kv->section)) {
+                put_new_key(&o, ed[j].kv);
+                ed[j].found = 1;
             }
     }
-    if (!o.p && !o.oom)
+    if (!o.p)
         sb_str(&o, "");
     if (o.oom) {
         free(o.p);
@@ -451,6 +435,29 @@ int saw_tune_rewrite(const char *text, const char *name, const saw_tune_gains *g
     }
     *out = o.p;
     return SAW_OK;
+}
+
+int saw_tune_rewrite(const char *text, const char *name, const saw_tune_gains *g,
+                     unsigned mask, int strategy, char **out, saw_error *err)
+{
+    *out = NULL;
+    saw_tune_kv kv[SAW_TUNE_NPAR + 1];
+    char val[SAW_TUNE_NPAR][64];
+    int n = 0;
+    for (int i = 0; i < SAW_TUNE_NPAR; i++)
+        if (mask & (1u << i)) {
+            if (!isfinite(g->v[i]))
+                return saw_error_set(err, SAW_E_INVAL, "%s: controller.%s: not finite (%g)",
+                                     name, saw_tune_param_names[i], g->v[i]);
+            snprintf(val[i], sizeof val[i], "%.6g", g->v[i]);
+            kv[n++] = (saw_tune_kv){"controller", saw_tune_param_names[i], val[i]};
+        }
+    if (strategy >= 0) {
+        if (strategy >= SAW_STRAT_N)
+            return saw_error_set(err, SAW_E_INVAL, "%s: unknown strategy %d", name, strategy);
+        kv[n++] = (saw_tune_kv){"sim", "strategy", saw_scenario_strategy_name(strategy)};
+    }
+    return saw_tune_set_keys(text, name, n, kv, out, err);
 }
 
 /* ---- the tuning problem ---------------------------------------------------------------- */

@@ -183,6 +183,18 @@ int saw_tune_run(const saw_scenario *sc, const saw_table *table, const saw_tune_
 int saw_tune_rewrite(const char *text, const char *name, const saw_tune_gains *g,
                      unsigned mask, int strategy, char **out, saw_error *err);
 
+/* Set INI keys in a text: each existing `key = value` line of [section] gets the new value
+ * and keeps its inline comment (in its column when the value is shorter); a missing key is
+ * added after the last key line of its section's last block, a missing section at the end
+ * of the text. Values must not contain ';' or a newline. *out is malloc'ed. Refuses a key
+ * the text has twice in its section. */
+#define SAW_TUNE_MAX_KV 32
+typedef struct saw_tune_kv {
+    const char *section, *key, *value;
+} saw_tune_kv;
+int saw_tune_set_keys(const char *text, const char *name, int n, const saw_tune_kv *kv,
+                      char **out, saw_error *err);
+
 /* 1 if the text declares key in [section] (a `key = value` line inside it). */
 int saw_tune_text_has_key(const char *text, const char *section, const char *key);
 
