@@ -1,12 +1,670 @@
-/* cmd_validate.c -- saw-sim validate (under construction). */
+/*
+ * cmd_validate.c -- saw-sim validate: the table against direct solves (DESIGN.md §7,
+ * issue 7).
+ *
+ * 1. Points. N random points strictly inside the grid (off every breakpoint), drawn from a
+ *    counter-based Philox4x64 stream keyed by the seed, so point i is the same whatever N
+ *    or the thread count. Each is solved directly (saw/aero.h, cold start, p = 0) and
+ *    turned into a table record by the sweep's own saw_sweep_record (so the derived Table I
+ *    columns are computed the same way), and interpolated in the table (saw/table.h). Per
+ *    output: max and RMS absolute error, the error relative to that output's range over
+ *    the table's converged nodes, the worst point. Factoring the flapped sections of a new
+ *    (tef, lef) pair costs ~10-30 ms, so the points share --pairs random pairs (default
+ *    64); alpha and V are drawn per point.
+ * 2. Scenario (--scenario S). The scenario is run twice with the same gusts, on the table
+ *    and on direct solves (the sim's direct provider, saw/direct.h: one solve per wing per
+ *    step), and p(t) and the four surface deflections are compared sample by sample.
+ *    Direct runs cost ~10^3-10^4 times a table run (DESIGN.md §11); --dt and --duration
+ *    shorten them.
+ * Exit status 1 if a checked output's max relative error, the RMS p difference relative to
+ * the reference amplitude max|p_ref|, or a surface's RMS difference relative to its
+ * position limit exceeds --max-rel-error.
+ *
+ * This command links the generator's solver library (as `--aero direct` does); the rest
+ * of the runtime does not.
+ */
+#include <Random123/philox.h>
+#include <getopt.h>
+#include <math.h>
+#include <omp.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "cmd.h"
+#include "saw/aero.h"
+#include "saw/cli.h"
+#include "saw/config.h"
+#include "saw/direct.h"
+#include "saw/scenario.h"
+#include "saw/sim.h"
+#include "saw/sweep.h"
+#include "saw/table.h"
+
+#define NAME "saw-sim validate"
+#define DEFAULT_POINTS 1000
+#define DEFAULT_PAIRS 64
+#define DEFAULT_MAX_REL 0.01
+#define DEFAULT_CHECK "lift,rolling_moment,pitching_moment,tip_deflection,tip_twist"
+#define DEG (M_PI / 180.0)
+
+static void help(FILE *f)
+{
+    fprintf(f,
+            "usage: " NAME " --tables T [--config F] [--points N] [--seed K] [--pairs M]\n"
+            "                         [--check LIST] [--max-rel-error X] [--threads N]\n"
+            "                         [--scenario S [--dt S] [--duration S] [--strategy NAME]]\n"
+            "                         [--json]\n"
+            "\n"
+            "The table against direct aeroelastic solves. N random off-grid points inside the grid\n"
+            "(Philox stream of the seed) are solved directly and interpolated; per output: max and\n"
+            "RMS absolute error, the error relative to the output's range over the table, and the\n"
+            "worst point. With --scenario, the scenario is also run on the table and on direct\n"
+            "solves (same gusts) and p(t) and the surface deflections are compared.\n"
+            "\n"
+            "options:\n"
+            "  --tables T          table HDF5 file (required)\n"
+            "  --config F          wing config; must match the table's config hash [default: the\n"
+            "                      config text stored in the table]\n"
+            "  --points N          random points, >= 1                         [default %d]\n"
+            "  --seed K            seed of the points, integer >= 0            [default 1]\n"
+            "  --pairs M           distinct random (tef, lef) pairs the points share (each costs\n"
+            "                      a section factorization), 1..N              [default min(N, %d)]\n"
+            "  --check LIST        comma list of outputs held to --max-rel-error (all outputs\n"
+            "                      are reported)   [default " DEFAULT_CHECK "]\n"
+            "  --max-rel-error X   [-] limit on checked errors, in (0, 1]      [default %g]\n"
+            "  --threads N         OpenMP threads for the point solves, >= 1   [default: OMP default]\n"
+            "  --scenario S        also compare a closed-loop run (table vs direct)\n"
+            "  --dt S              [s] override the scenario's time step       [default: scenario's]\n"
+            "  --duration S        [s] override the scenario's duration        [default: scenario's]\n"
+            "  --strategy NAME     te | le | te-reversal | allocate            [default: scenario's]\n"
+            "  --json              machine-readable result on stdout           [default: text]\n"
+            "  --help              this text\n"
+            "\n"
+            "exit status: 0 within limits, 1 an error above --max-rel-error or a failed solve/run,\n"
+            "             2 bad usage or input\n",
+            DEFAULT_POINTS, DEFAULT_PAIRS, DEFAULT_MAX_REL);
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; s && *s; s++) {
+        const unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
+        else
+            fputc(c, f);
+    }
+    fputc('"', f);
+}
+
+static void json_num(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, "%.10g", v);
+    else
+        fputs("null", f);
+}
+
+/* Four uniforms in (0, 1) for (seed, stream, index): Philox4x64-10, 53-bit mantissas. */
+static void uniforms4(uint64_t seed, uint64_t stream, uint64_t index, double u[4])
+{
+    philox4x64_ctr_t ctr = {{index, stream, 0, 0x76616c6964ull /* "valid" */}};
+    philox4x64_key_t key = {{seed, 0}};
+    philox4x64_ctr_t r = philox4x64(ctr, key);
+    for (int i = 0; i < 4; i++)
+        u[i] = ((double)(r.v[i] >> 11) + 0.5) * 0x1p-53;
+}
+
+/* A coordinate strictly inside [ax[0], ax[n-1]] and off every breakpoint: uniform, then
+ * moved off a breakpoint it might hit (by 1e-6 of the local spacing). An axis with one
+ * breakpoint has only that value. */
+static double coordinate(const double *ax, int n, double u)
+{
+    if (n == 1)
+        return ax[0];
+    double v = ax[0] + u * (ax[n - 1] - ax[0]);
+    for (int i = 0; i < n; i++)
+        if (v == ax[i]) {
+            double h = (i + 1 < n ? ax[i + 1] : ax[i]) - (i > 0 ? ax[i - 1] : ax[i]);
+            v = i + 1 < n ? v + 1e-6 * h : v - 1e-6 * h;
+        }
+    return v;
+}
+
+typedef struct out_err {
+    double max_abs, sum2, range;
+    long n, worst;
+    double worst_direct, worst_table;
+} out_err;
+
+typedef struct point_res {
+    double x[SAW_TABLE_NAXES];
+    double direct[SAW_TABLE_NOUT];
+    double table[SAW_TABLE_NOUT];
+    int status;  /* SAW_AERO_* of the direct solve, or -1 bad table cell, -2 solver error */
+} point_res;
+
+static int usage(const char *msg)
+{
+    fprintf(stderr, NAME ": %s (see " NAME " --help)\n", msg);
+    return 2;
+}
+
+/* Scenario comparison (table run vs direct run). */
+typedef struct scn_cmp {
+    long rows;
+    double ref_amp_deg_s;     /* max |p_ref| */
+    double p_rms, p_max;      /* [deg/s] */
+    double s_rms[4], s_max[4]; /* [deg] TEF_L, TEF_R, LEF_L, LEF_R */
+    double s_lim[4];          /* [deg] position limit used for the relative error */
+    double wall_table_s, wall_direct_s;
+    double rms_table_deg_s, rms_direct_deg_s; /* tracking errors of each run */
+    uint64_t direct_lookups;
+} scn_cmp;
+
+static int compare_scenario(const char *path, const saw_table *tab, const saw_wing *wing,
+                            double dt, double duration, int strategy, scn_cmp *c,
+                            saw_error *err)
+{
+    saw_scenario sc;
+    int rc = saw_scenario_load(&sc, path, err);
+    if (rc)
+        return rc;
+    if (dt > 0)
+        sc.dt_s = dt;
+    if (duration > 0)
+        sc.duration_s = duration;
+    if (sc.dt_s > sc.duration_s) {
+        saw_scenario_free(&sc);
+        return saw_error_set(err, SAW_E_INVAL, "%s: dt %g s exceeds the duration %g s", path,
+                             sc.dt_s, sc.duration_s);
+    }
+    memset(c, 0, sizeof *c);
+    saw_sim *st = NULL, *sd = NULL;
+    saw_direct *dir = NULL;
+    saw_sim_trace tt = {0}, td = {0};
+    saw_sim_metrics *mt = calloc(2, sizeof *mt);
+    size_t rows = saw_sim_trace_rows(&sc);
+    tt.rows = malloc(rows * SAW_SIM_NCOL * sizeof(double));
+    td.rows = malloc(rows * SAW_SIM_NCOL * sizeof(double));
+    tt.max_rows = td.max_rows = rows;
+    if (!mt || !tt.rows || !td.rows) {
+        rc = saw_error_set(err, SAW_E_NOMEM, "out of memory for %zu trace rows", rows);
+        goto done;
+    }
+    saw_sim_options so;
+    saw_sim_options_default(&so);
+    so.table = tab;
+    so.strategy = strategy;
+    so.aero_mode = SAW_AEROMODE_TABLE;
+    if ((rc = saw_sim_create(&st, &sc, &so, err)))
+        goto done;
+    saw_sim_aero aero;
+    memset(&aero, 0, sizeof aero);
+    if ((rc = saw_direct_create(&dir, wing, &aero, err)))
+        goto done;
+    so.aero = &aero;
+    so.aero_mode = SAW_AEROMODE_DIRECT;
+    if ((rc = saw_sim_create(&sd, &sc, &so, err)))
+        goto done;
+    double t0 = saw_cli_now();
+    if ((rc = saw_sim_run(st, sc.seed, 0, NULL, &tt, &mt[0], err))) {
+        saw_error_prefix(err, "table run");
+        goto done;
+    }
+    double t1 = saw_cli_now();
+    if ((rc = saw_sim_run(sd, sc.seed, 0, NULL, &td, &mt[1], err))) {
+        saw_error_prefix(err, "direct run");
+        goto done;
+    }
+    double t2 = saw_cli_now();
+    c->wall_table_s = t1 - t0;
+    c->wall_direct_s = t2 - t1;
+    c->rms_table_deg_s = mt[0].rms_err_deg_s;
+    c->rms_direct_deg_s = mt[1].rms_err_deg_s;
+    c->direct_lookups = mt[1].lookups;
+    size_t n = tt.n_rows < td.n_rows ? tt.n_rows : td.n_rows;
+    c->rows = (long)n;
+    static const int scol[4] = {SAW_SIM_C_TEF_L, SAW_SIM_C_TEF_R, SAW_SIM_C_LEF_L,
+                                SAW_SIM_C_LEF_R};
+    c->s_lim[0] = c->s_lim[1] = fmax(-sc.te_min_rad, sc.te_max_rad) / DEG;
+    c->s_lim[2] = c->s_lim[3] = fmax(-sc.le_min_rad, sc.le_max_rad) / DEG;
+    double sp2 = 0, ss2[4] = {0};
+    for (size_t i = 0; i < n; i++) {
+        const double *a = tt.rows + i * SAW_SIM_NCOL, *b = td.rows + i * SAW_SIM_NCOL;
+        c->ref_amp_deg_s = fmax(c->ref_amp_deg_s, fabs(a[SAW_SIM_C_PREF]));
+        double dp = a[SAW_SIM_C_P] - b[SAW_SIM_C_P];
+        sp2 += dp * dp;
+        c->p_max = fmax(c->p_max, fabs(dp));
+        for (int k = 0; k < 4; k++) {
+            double ds = a[scol[k]] - b[scol[k]];
+            ss2[k] += ds * ds;
+            c->s_max[k] = fmax(c->s_max[k], fabs(ds));
+        }
+    }
+    c->p_rms = n ? sqrt(sp2 / (double)n) : NAN;
+    for (int k = 0; k < 4; k++)
+        c->s_rms[k] = n ? sqrt(ss2[k] / (double)n) : NAN;
+done:
+    saw_sim_free(st);
+    saw_sim_free(sd);
+    saw_direct_free(dir);
+    free(tt.rows);
+    free(td.rows);
+    free(mt);
+    saw_scenario_free(&sc);
+    return rc;
+}
 
 int saw_sim_cmd_validate(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "saw-sim validate: not built yet\n");
-    return 2;
+    enum { O_SEED = 256, O_PAIRS, O_CHECK, O_MAXREL, O_THR, O_DT, O_DUR, O_STRAT };
+    static const struct option opts[] = {
+        {"tables", required_argument, NULL, 't'},
+        {"config", required_argument, NULL, 'c'},
+        {"points", required_argument, NULL, 'n'},
+        {"seed", required_argument, NULL, O_SEED},
+        {"pairs", required_argument, NULL, O_PAIRS},
+        {"check", required_argument, NULL, O_CHECK},
+        {"max-rel-error", required_argument, NULL, O_MAXREL},
+        {"threads", required_argument, NULL, O_THR},
+        {"scenario", required_argument, NULL, 's'},
+        {"dt", required_argument, NULL, O_DT},
+        {"duration", required_argument, NULL, O_DUR},
+        {"strategy", required_argument, NULL, O_STRAT},
+        {"json", no_argument, NULL, 'j'},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    const char *tab_path = NULL, *cfg_path = NULL, *scn_path = NULL, *check = DEFAULT_CHECK;
+    int json = 0, c, points = DEFAULT_POINTS, pairs = -1, threads = 0, strategy = -1;
+    double seed_d = 1, max_rel = DEFAULT_MAX_REL, dt = -1, duration = -1;
+    saw_error err;
+    saw_error_clear(&err);
+    opterr = 0;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, ":", opts, NULL)) != -1) {
+        int rc = SAW_OK;
+        switch (c) {
+        case 't': tab_path = optarg; break;
+        case 'c': cfg_path = optarg; break;
+        case 's': scn_path = optarg; break;
+        case 'j': json = 1; break;
+        case O_CHECK: check = optarg; break;
+        case 'n':
+            if ((rc = saw_cli_int("--points", optarg, &points, &err)) == SAW_OK && points < 1)
+                rc = saw_error_set(&err, SAW_E_INVAL, "--points: must be >= 1, got %d", points);
+            break;
+        case O_PAIRS:
+            if ((rc = saw_cli_int("--pairs", optarg, &pairs, &err)) == SAW_OK && pairs < 1)
+                rc = saw_error_set(&err, SAW_E_INVAL, "--pairs: must be >= 1, got %d", pairs);
+            break;
+        case O_THR:
+            if ((rc = saw_cli_int("--threads", optarg, &threads, &err)) == SAW_OK && threads < 1)
+                rc = saw_error_set(&err, SAW_E_INVAL, "--threads: must be >= 1, got %d", threads);
+            break;
+        case O_SEED:
+            if ((rc = saw_cli_double("--seed", optarg, &seed_d, &err)) == SAW_OK &&
+                !(seed_d >= 0 && seed_d <= 9007199254740992.0 && seed_d == floor(seed_d)))
+                rc = saw_error_set(&err, SAW_E_INVAL, "--seed: must be an integer in [0, 2^53], got '%s'", optarg);
+            break;
+        case O_MAXREL:
+            if ((rc = saw_cli_double("--max-rel-error", optarg, &max_rel, &err)) == SAW_OK &&
+                !(max_rel > 0 && max_rel <= 1))
+                rc = saw_error_set(&err, SAW_E_INVAL, "--max-rel-error: must be in (0, 1], got %g", max_rel);
+            break;
+        case O_DT:
+            if ((rc = saw_cli_double("--dt", optarg, &dt, &err)) == SAW_OK && !(dt > 0))
+                rc = saw_error_set(&err, SAW_E_INVAL, "--dt: must be > 0 s, got %g", dt);
+            break;
+        case O_DUR:
+            if ((rc = saw_cli_double("--duration", optarg, &duration, &err)) == SAW_OK && !(duration > 0))
+                rc = saw_error_set(&err, SAW_E_INVAL, "--duration: must be > 0 s, got %g", duration);
+            break;
+        case O_STRAT:
+            if ((strategy = saw_scenario_strategy_parse(optarg)) < 0)
+                rc = saw_error_set(&err, SAW_E_INVAL, "--strategy: expected te, le, te-reversal or allocate, got '%s'", optarg);
+            break;
+        case 'h': help(stdout); return 0;
+        case ':': {
+            char m[160];
+            snprintf(m, sizeof m, "%s: needs a value", argv[optind - 1]);
+            return usage(m);
+        }
+        default: {
+            char m[160];
+            snprintf(m, sizeof m, "unknown option '%s'", argv[optind - 1]);
+            return usage(m);
+        }
+        }
+        if (rc) {
+            fprintf(stderr, NAME ": %s\n", err.msg);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        char m[160];
+        snprintf(m, sizeof m, "unexpected argument '%.100s'", argv[optind]);
+        return usage(m);
+    }
+    if (!tab_path)
+        return usage("--tables: required");
+    if ((dt > 0 || duration > 0 || strategy >= 0) && !scn_path)
+        return usage("--dt, --duration and --strategy need --scenario");
+    if (pairs < 0)
+        pairs = points < DEFAULT_PAIRS ? points : DEFAULT_PAIRS;
+    if (pairs > points) {
+        fprintf(stderr, NAME ": --pairs: must be <= --points (%d), got %d\n", points, pairs);
+        return 2;
+    }
+
+    /* --check names */
+    int checked[SAW_TABLE_NOUT] = {0};
+    const saw_table_column *cols = saw_table_columns();
+    {
+        char buf[1024];
+        snprintf(buf, sizeof buf, "%s", check);
+        for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+            int k = 0;
+            while (k < SAW_TABLE_NOUT && strcmp(cols[k].name, tok) != 0)
+                k++;
+            if (k == SAW_TABLE_NOUT) {
+                fprintf(stderr, NAME ": --check: unknown output '%s' (outputs: lift, rolling_moment, ... see saw-sim info)\n", tok);
+                return 2;
+            }
+            checked[k] = 1;
+        }
+    }
+
+    int status = 0, rc;
+    saw_table *tab = NULL;
+    saw_wing *wing = calloc(1, sizeof *wing);
+    saw_aero_model *model = NULL;
+    saw_aero_solver **solvers = NULL;
+    point_res *pr = NULL;
+    double *ptef = NULL, *plef = NULL;
+    int nt = threads > 0 ? threads : omp_get_max_threads();
+    if (!wing) {
+        fprintf(stderr, NAME ": out of memory\n");
+        return 1;
+    }
+    if ((rc = saw_table_load(&tab, tab_path, NULL, &err))) {
+        fprintf(stderr, NAME ": %s\n", err.msg);
+        status = rc == SAW_E_NOMEM ? 1 : 2;
+        goto done;
+    }
+    const char *tab_sha = saw_table_attr(tab, "config_sha256");
+    if (cfg_path) {
+        if ((rc = saw_config_load(wing, cfg_path, &err))) {
+            fprintf(stderr, NAME ": %s\n", err.msg);
+            status = 2;
+            goto done;
+        }
+        char hex[65];
+        if ((rc = saw_config_hash(wing, hex, &err))) {
+            fprintf(stderr, NAME ": %s\n", err.msg);
+            status = 1;
+            goto done;
+        }
+        if (!tab_sha || strcmp(hex, tab_sha) != 0) {
+            fprintf(stderr, NAME ": %s: stale table: config hash %.12s... differs from %s (%.12s...); "
+                            "regenerate it with saw-gen sweep\n",
+                    tab_path, tab_sha ? tab_sha : "(none)", cfg_path, hex);
+            status = 2;
+            goto done;
+        }
+    } else {
+        const char *text = saw_table_attr(tab, "config_text");
+        char name[1100];
+        snprintf(name, sizeof name, "%s:config_text", tab_path);
+        if (!text || (rc = saw_config_parse(wing, text, name, &err))) {
+            fprintf(stderr, NAME ": %s\n", text ? err.msg : "table has no config_text attribute; give --config");
+            status = 2;
+            goto done;
+        }
+    }
+
+    /* ---- random points ---- */
+    const double *ax[SAW_TABLE_NAXES];
+    int na[SAW_TABLE_NAXES];
+    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+        ax[a] = saw_table_axis(tab, a);
+        na[a] = saw_table_axis_len(tab, a);
+    }
+    const uint64_t seed = (uint64_t)seed_d;
+    pr = calloc((size_t)points, sizeof *pr);
+    ptef = malloc((size_t)pairs * sizeof *ptef);
+    plef = malloc((size_t)pairs * sizeof *plef);
+    solvers = calloc((size_t)nt, sizeof *solvers);
+    if (!pr || !ptef || !plef || !solvers) {
+        fprintf(stderr, NAME ": out of memory for %d points\n", points);
+        status = 1;
+        goto done;
+    }
+    for (int j = 0; j < pairs; j++) {
+        double u[4];
+        uniforms4(seed, 0, (uint64_t)j, u);
+        ptef[j] = coordinate(ax[SAW_AX_TEF], na[SAW_AX_TEF], u[0]);
+        plef[j] = coordinate(ax[SAW_AX_LEF], na[SAW_AX_LEF], u[1]);
+    }
+    for (int i = 0; i < points; i++) {
+        double u[4];
+        uniforms4(seed, 1, (uint64_t)i, u);
+        pr[i].x[SAW_AX_TEF] = ptef[i % pairs];
+        pr[i].x[SAW_AX_LEF] = plef[i % pairs];
+        pr[i].x[SAW_AX_ALPHA] = coordinate(ax[SAW_AX_ALPHA], na[SAW_AX_ALPHA], u[0]);
+        pr[i].x[SAW_AX_SPEED] = coordinate(ax[SAW_AX_SPEED], na[SAW_AX_SPEED], u[1]);
+    }
+
+    double t0 = saw_cli_now();
+    if ((rc = saw_aero_model_create(&model, wing, &err)) ||
+        (rc = saw_aero_model_prepare(model, pairs, ptef, plef, &err))) {
+        fprintf(stderr, NAME ": %s\n", err.msg);
+        status = 1;
+        goto done;
+    }
+    for (int i = 0; i < nt; i++)
+        if ((rc = saw_aero_solver_create(&solvers[i], model, &err))) {
+            fprintf(stderr, NAME ": %s\n", err.msg);
+            status = 1;
+            goto done;
+        }
+    const double rho = saw_table_attr_num(tab, "rho_kg_m3"), S = saw_table_attr_num(tab, "S_m2"),
+                 b = saw_table_attr_num(tab, "b_m"), Ixx = saw_table_attr_num(tab, "Ixx_kgm2");
+    double t1 = saw_cli_now();
+    int solver_errors = 0;
+#pragma omp parallel num_threads(nt) reduction(+ : solver_errors)
+    {
+        saw_aero_solver *sv = solvers[omp_get_thread_num()];
+        saw_table_cursor cur;
+        saw_table_cursor_init(&cur, 0);
+#pragma omp for schedule(dynamic, 4)
+        for (int i = 0; i < points; i++) {
+            point_res *p = &pr[i];
+            saw_aero_point pt = {p->x[SAW_AX_TEF], p->x[SAW_AX_LEF], p->x[SAW_AX_ALPHA],
+                                 p->x[SAW_AX_SPEED], 0.0, 0.0};
+            saw_aero_result res;
+            saw_error e;
+            if (saw_aero_solve(sv, &pt, NULL, &res, &e) != SAW_OK) {
+                p->status = -2;
+                solver_errors++;
+                continue;
+            }
+            p->status = res.status;
+            saw_sweep_record(&res, pt.speed_m_s, rho, S, b, Ixx, p->direct);
+            int fl = saw_table_interp(tab, &cur, p->x, p->table);
+            if (fl < 0 || (fl & SAW_TABLE_BADCELL))
+                p->status = p->status == SAW_AERO_CONVERGED ? -1 : p->status;
+        }
+    }
+    double t2 = saw_cli_now();
+
+    /* ---- errors, serially in point order ---- */
+    out_err oe[SAW_TABLE_NOUT];
+    memset(oe, 0, sizeof oe);
+    const double *data = saw_table_data(tab);
+    const int32_t *nst = saw_table_status(tab);
+    long nodes = saw_table_nodes(tab);
+    for (int k = 0; k < SAW_TABLE_NOUT; k++) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (long nd = 0; nd < nodes; nd++) {
+            double v = data[nd * SAW_TABLE_NOUT + k];
+            if (nst[nd] == SAW_AERO_CONVERGED && isfinite(v)) {
+                lo = fmin(lo, v);
+                hi = fmax(hi, v);
+            }
+        }
+        oe[k].range = hi - lo;
+        oe[k].worst = -1;
+    }
+    long n_ok = 0, n_skip[5] = {0}; /* bad cell, not converged, diverged, stalled, solver error */
+    for (int i = 0; i < points; i++) {
+        const point_res *p = &pr[i];
+        if (p->status != SAW_AERO_CONVERGED) {
+            int s = p->status == -1 ? 0 : p->status == -2 ? 4 : p->status;
+            n_skip[s]++;
+            continue;
+        }
+        n_ok++;
+        for (int k = 0; k < SAW_TABLE_NOUT; k++) {
+            double e = fabs(p->table[k] - p->direct[k]);
+            if (!isfinite(e))
+                continue;
+            oe[k].sum2 += e * e;
+            oe[k].n++;
+            if (oe[k].worst < 0 || e > oe[k].max_abs) {
+                oe[k].max_abs = e;
+                oe[k].worst = i;
+                oe[k].worst_direct = p->direct[k];
+                oe[k].worst_table = p->table[k];
+            }
+        }
+    }
+    int fail = 0;
+    for (int k = 0; k < SAW_TABLE_NOUT; k++)
+        if (checked[k] && (oe[k].n == 0 || !(oe[k].max_abs <= max_rel * oe[k].range)))
+            fail = 1;
+    if (n_ok == 0)
+        fail = 1;
+
+    scn_cmp sc;
+    int have_scn = 0;
+    if (scn_path) {
+        if ((rc = compare_scenario(scn_path, tab, wing, dt, duration, strategy, &sc, &err))) {
+            fprintf(stderr, NAME ": %s\n", err.msg);
+            status = rc == SAW_E_INVAL || rc == SAW_E_IO ? 2 : 1;
+            goto done;
+        }
+        have_scn = 1;
+        if (!(sc.p_rms <= max_rel * sc.ref_amp_deg_s))
+            fail = 1;
+        for (int k = 0; k < 4; k++)
+            if (!(sc.s_rms[k] <= max_rel * sc.s_lim[k]))
+                fail = 1;
+    }
+    static const char *const snames[4] = {"tef_left", "tef_right", "lef_left", "lef_right"};
+
+    if (json) {
+        printf("{\"tables\": ");
+        json_str(stdout, tab_path);
+        printf(", \"points\": %d, \"pairs\": %d, \"seed\": %llu, \"evaluated\": %ld, "
+               "\"skipped\": {\"bad_cell\": %ld, \"not_converged\": %ld, \"diverged\": %ld, "
+               "\"stalled\": %ld, \"solver_error\": %ld}, \"max_rel_error\": %g, "
+               "\"prepare_s\": %.4g, \"solve_s\": %.4g, \"threads\": %d, \"pass\": %s, \"outputs\": {",
+               points, pairs, (unsigned long long)seed, n_ok, n_skip[0], n_skip[1], n_skip[2],
+               n_skip[3], n_skip[4], max_rel, t1 - t0, t2 - t1, nt, fail ? "false" : "true");
+        for (int k = 0; k < SAW_TABLE_NOUT; k++) {
+            const out_err *o = &oe[k];
+            printf("%s\"%s\": {\"units\": \"%s\", \"checked\": %s, \"range\": ", k ? ", " : "",
+                   cols[k].name, cols[k].units, checked[k] ? "true" : "false");
+            json_num(stdout, o->range);
+            printf(", \"max_abs\": ");
+            json_num(stdout, o->n ? o->max_abs : NAN);
+            printf(", \"rms_abs\": ");
+            json_num(stdout, o->n ? sqrt(o->sum2 / (double)o->n) : NAN);
+            printf(", \"max_rel\": ");
+            json_num(stdout, o->n ? o->max_abs / o->range : NAN);
+            printf(", \"rms_rel\": ");
+            json_num(stdout, o->n ? sqrt(o->sum2 / (double)o->n) / o->range : NAN);
+            if (o->worst >= 0) {
+                const point_res *p = &pr[o->worst];
+                printf(", \"worst\": {\"point\": %ld, \"tef_deg\": %.10g, \"lef_deg\": %.10g, "
+                       "\"alpha_deg\": %.10g, \"speed_m_s\": %.10g, \"direct\": %.10g, \"table\": %.10g}",
+                       o->worst, p->x[0], p->x[1], p->x[2], p->x[3], o->worst_direct, o->worst_table);
+            }
+            printf("}");
+        }
+        printf("}");
+        if (have_scn) {
+            printf(", \"scenario\": {\"path\": ");
+            json_str(stdout, scn_path);
+            printf(", \"rows\": %ld, \"ref_amp_deg_s\": %.10g, \"p_rms_deg_s\": %.10g, "
+                   "\"p_max_deg_s\": %.10g, \"p_rms_rel\": %.10g, \"rms_err_table_deg_s\": %.10g, "
+                   "\"rms_err_direct_deg_s\": %.10g, \"wall_table_s\": %.4g, \"wall_direct_s\": %.4g, "
+                   "\"direct_lookups\": %llu, \"surfaces\": {",
+                   sc.rows, sc.ref_amp_deg_s, sc.p_rms, sc.p_max,
+                   sc.ref_amp_deg_s > 0 ? sc.p_rms / sc.ref_amp_deg_s : NAN, sc.rms_table_deg_s,
+                   sc.rms_direct_deg_s, sc.wall_table_s, sc.wall_direct_s,
+                   (unsigned long long)sc.direct_lookups);
+            for (int k = 0; k < 4; k++)
+                printf("%s\"%s\": {\"rms_deg\": %.10g, \"max_deg\": %.10g, \"rms_rel\": %.10g}",
+                       k ? ", " : "", snames[k], sc.s_rms[k], sc.s_max[k], sc.s_rms[k] / sc.s_lim[k]);
+            printf("}}");
+        }
+        printf("}\n");
+    } else {
+        printf("%s: %d random off-grid points (%d tef/lef pairs, seed %llu): %ld evaluated, "
+               "skipped %ld bad-cell, %ld not converged, %ld diverged, %ld stalled, %ld solver "
+               "errors; prepare %.2f s, solves %.2f s on %d thread(s)\n",
+               tab_path, points, pairs, (unsigned long long)seed, n_ok, n_skip[0], n_skip[1],
+               n_skip[2], n_skip[3], n_skip[4], t1 - t0, t2 - t1, nt);
+        printf("%-16s %-9s %11s %11s %11s %9s %9s  %s\n", "output", "units", "range", "max_abs",
+               "rms_abs", "max_rel%", "rms_rel%", "worst point (tef, lef, alpha, V)");
+        for (int k = 0; k < SAW_TABLE_NOUT; k++) {
+            const out_err *o = &oe[k];
+            double rms = o->n ? sqrt(o->sum2 / (double)o->n) : NAN;
+            printf("%-16s %-9s %11.4g %11.4g %11.4g %9.4f %9.4f  ", cols[k].name, cols[k].units,
+                   o->range, o->max_abs, rms, 100 * o->max_abs / o->range, 100 * rms / o->range);
+            if (o->worst >= 0) {
+                const point_res *p = &pr[o->worst];
+                printf("(%.4g, %.4g, %.4g, %.4g)", p->x[0], p->x[1], p->x[2], p->x[3]);
+            }
+            printf("%s\n", checked[k] ? (o->max_abs <= max_rel * o->range ? "  ok" : "  FAIL") : "");
+        }
+        if (have_scn) {
+            printf("scenario %s: %ld samples; table run %.3g s, direct run %.3g s (%llu solves)\n",
+                   scn_path, sc.rows, sc.wall_table_s, sc.wall_direct_s,
+                   (unsigned long long)sc.direct_lookups);
+            printf("  p(t): RMS diff %.4g deg/s = %.3f %% of max|p_ref| %.3g deg/s, max %.4g deg/s; "
+                   "tracking RMS table %.4g, direct %.4g deg/s\n",
+                   sc.p_rms, 100 * sc.p_rms / sc.ref_amp_deg_s, sc.ref_amp_deg_s, sc.p_max,
+                   sc.rms_table_deg_s, sc.rms_direct_deg_s);
+            for (int k = 0; k < 4; k++)
+                printf("  %-9s: RMS diff %.4g deg (%.3f %% of the %.3g deg limit), max %.4g deg\n",
+                       snames[k], sc.s_rms[k], 100 * sc.s_rms[k] / sc.s_lim[k], sc.s_lim[k],
+                       sc.s_max[k]);
+        }
+        printf("%s (limit %.3g %%)\n", fail ? "FAIL" : "PASS", 100 * max_rel);
+    }
+    if (solver_errors)
+        fprintf(stderr, NAME ": %d direct solves failed with an error\n", solver_errors);
+    status = fail || solver_errors ? 1 : 0;
+
+done:
+    if (solvers)
+        for (int i = 0; i < nt; i++)
+            saw_aero_solver_free(solvers[i]);
+    free(solvers);
+    saw_aero_model_free(model);
+    free(pr);
+    free(ptef);
+    free(plef);
+    saw_table_free(tab);
+    saw_config_free(wing);
+    free(wing);
+    return status;
 }

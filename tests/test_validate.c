@@ -1,0 +1,232 @@
+/*
+ * test_validate.c -- saw-sim validate on the default table (issue 7): rolling moment and
+ * lift within 0.5 % of their range at 1000 random off-grid points; p(t) of the paper
+ * scenario within 1 % of the reference amplitude (RMS) against direct solves; a threshold
+ * the errors exceed fails the command; stale configs are refused; results do not depend
+ * on the thread count; bad usage.
+ *
+ * The default table is taken from tables/default.h5 when it is current (its config hash
+ * equals tables/default.ini's), else generated once into $SAW_BIN/default.h5 with the
+ * sweep library (under a lock file, so parallel tests share one generation) and reused by
+ * later runs while current.
+ *
+ * The paper scenario runs on direct solves at ~15 ms per step (two solves with a new
+ * (tef, lef) section factorization each), so the test flies its first 12 s (stage 1 and the
+ * start of the first acceleration, reference steps at 0, 5 and 10 s) at dt = 20 ms; the
+ * whole 50 s at 1 ms is a ~15 min job for the command line.
+ */
+#include <criterion/criterion.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "saw/config.h"
+#include "saw/sweep.h"
+#include "saw/table.h"
+
+static const char *bin(void)
+{
+    const char *b = getenv("SAW_BIN");
+    cr_assert(b, "SAW_BIN must point at the directory holding saw-sim");
+    return b;
+}
+
+/* 1 if path is a loadable table made from the config whose hash is hex. */
+static int table_current(const char *path, const char *hex)
+{
+    saw_table *t = NULL;
+    saw_error err;
+    saw_table_load_options o = {.config_sha256 = hex};
+    if (access(path, R_OK) != 0 || saw_table_load(&t, path, &o, &err) != SAW_OK)
+        return 0;
+    saw_table_free(t);
+    return 1;
+}
+
+static const char *default_table(void)
+{
+    static char path[1024]; /* test-process local: each Criterion test is its own process */
+    saw_wing *w = calloc(1, sizeof *w);
+    saw_error err;
+    cr_assert(w);
+    cr_assert_eq(saw_config_load(w, "tables/default.ini", &err), SAW_OK, "%s", err.msg);
+    char hex[65];
+    cr_assert_eq(saw_config_hash(w, hex, &err), SAW_OK, "%s", err.msg);
+    if (table_current("tables/default.h5", hex)) {
+        saw_config_free(w);
+        free(w);
+        return "tables/default.h5";
+    }
+    snprintf(path, sizeof path, "%s/default.h5", bin());
+    char lock[1100];
+    snprintf(lock, sizeof lock, "%s.lock", path);
+    int fd = open(lock, O_CREAT | O_RDWR, 0644);
+    cr_assert(fd >= 0, "cannot open %s", lock);
+    cr_assert_eq(flock(fd, LOCK_EX), 0);
+    if (!table_current(path, hex)) {
+        saw_sweep_options o;
+        saw_sweep_options_default(&o);
+        saw_sweep_result r;
+        cr_assert_eq(saw_sweep_run(w, &o, &r, &err), SAW_OK, "%s", err.msg);
+        cr_assert_eq(saw_sweep_write_result(path, w, &r, NULL, &err), SAW_OK, "%s", err.msg);
+        saw_sweep_result_free(&r);
+    }
+    flock(fd, LOCK_UN);
+    close(fd);
+    saw_config_free(w);
+    free(w);
+    return path;
+}
+
+/* Run a shell command, capture stdout (up to n - 1 bytes) and return the exit status. */
+static int run(char *out, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int run(char *out, size_t n, const char *fmt, ...)
+{
+    char cmd[4096];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(cmd, sizeof cmd, fmt, ap);
+    va_end(ap);
+    FILE *p = popen(cmd, "r");
+    cr_assert(p, "popen %s", cmd);
+    size_t len = 0;
+    if (out) {
+        len = fread(out, 1, n - 1, p);
+        out[len] = '\0';
+    } else {
+        char sink[4096];
+        while (fread(sink, 1, sizeof sink, p) > 0)
+            ;
+    }
+    int rc = pclose(p);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+/* The number after "key": inside the object that follows "obj": (obj NULL: anywhere). */
+static double json_get(const char *js, const char *obj, const char *key)
+{
+    const char *s = js;
+    char pat[128];
+    if (obj) {
+        snprintf(pat, sizeof pat, "\"%s\": {", obj);
+        s = strstr(js, pat);
+        cr_assert(s, "no %s in %.200s", pat, js);
+    }
+    snprintf(pat, sizeof pat, "\"%s\": ", key);
+    s = strstr(s, pat);
+    cr_assert(s, "no %s after %s", pat, obj ? obj : "start");
+    s += strlen(pat);
+    if (!strncmp(s, "null", 4))
+        return NAN;
+    if (!strncmp(s, "true", 4))
+        return 1;
+    if (!strncmp(s, "false", 5))
+        return 0;
+    return strtod(s, NULL);
+}
+
+#define ENV "OPENBLAS_NUM_THREADS=1 " /* BLAS threads would fight the OpenMP ones */
+
+Test(validate, lift_and_rolling_moment_within_half_percent_of_range_at_1000_points,
+     .timeout = 600)
+{
+    const char *t = default_table();
+    static char js[65536];
+    int rc = run(js, sizeof js, ENV "%s/saw-sim validate --tables %s --points 1000 --seed 1 "
+                 "--max-rel-error 0.005 --check lift,rolling_moment --json", bin(), t);
+    cr_assert_eq(rc, 0, "exit %d: %.400s", rc, js);
+    double n = json_get(js, NULL, "evaluated");
+    cr_expect(n >= 990, "only %g of 1000 points evaluated", n);
+    double lift = json_get(js, "lift", "max_rel"), M = json_get(js, "rolling_moment", "max_rel");
+    cr_log_info("1000 points: lift max %.4f %%, rolling moment max %.4f %% of range", 100 * lift,
+                100 * M);
+    cr_expect(lift < 0.005, "lift: max error %.4f %% of range", 100 * lift);
+    cr_expect(M < 0.005, "rolling moment: max error %.4f %% of range", 100 * M);
+    cr_expect(json_get(js, "lift", "range") > 0);
+    cr_expect_eq(json_get(js, NULL, "pass"), 1);
+
+    /* The same points on one thread give the same errors (only timings differ). */
+    static char js1[65536];
+    rc = run(js1, sizeof js1, ENV "%s/saw-sim validate --tables %s --points 200 --seed 9 "
+             "--threads 1 --json", bin(), t);
+    cr_assert_eq(rc, 0);
+    static char js2[65536];
+    rc = run(js2, sizeof js2, ENV "%s/saw-sim validate --tables %s --points 200 --seed 9 "
+             "--threads 2 --json", bin(), t);
+    cr_assert_eq(rc, 0);
+    const char *o1 = strstr(js1, "\"outputs\""), *o2 = strstr(js2, "\"outputs\"");
+    cr_assert(o1 && o2);
+    cr_expect_str_eq(o1, o2);
+}
+
+Test(validate, paper_scenario_p_within_1_percent_of_the_reference_amplitude, .timeout = 600)
+{
+    const char *t = default_table();
+    static char js[65536];
+    int rc = run(js, sizeof js, ENV "%s/saw-sim validate --tables %s --points 1 "
+                 "--scenario tables/paper.ini --dt 0.02 --duration 12 --json", bin(), t);
+    cr_assert_eq(rc, 0, "exit %d: %.600s", rc, js);
+    double rel = json_get(js, "scenario", "p_rms_rel");
+    double amp = json_get(js, "scenario", "ref_amp_deg_s");
+    double rows = json_get(js, "scenario", "rows");
+    cr_log_info("paper scenario (12 s at 20 ms): RMS p difference %.4f %% of %.3g deg/s",
+                100 * rel, amp);
+    cr_expect_float_eq(amp, 2.0, 1e-9, "reference amplitude %g", amp);
+    cr_expect_eq(rows, 601);
+    cr_expect(rel < 0.01, "RMS p difference %.4f %% of the reference amplitude", 100 * rel);
+    /* the two runs really flew: tracking errors of the same size, surfaces compared */
+    double et = json_get(js, "scenario", "rms_err_table_deg_s");
+    double ed = json_get(js, "scenario", "rms_err_direct_deg_s");
+    cr_expect(et > 0 && ed > 0 && fabs(et - ed) < 0.05 * ed, "table %g direct %g", et, ed);
+    cr_expect(json_get(js, "tef_left", "rms_rel") < 0.01);
+}
+
+Test(validate, a_limit_the_errors_exceed_fails, .timeout = 600)
+{
+    const char *t = default_table();
+    static char js[65536];
+    int rc = run(js, sizeof js, ENV "%s/saw-sim validate --tables %s --points 50 "
+                 "--max-rel-error 1e-9 --json", bin(), t);
+    cr_expect_eq(rc, 1, "exit %d", rc);
+    cr_expect_eq(json_get(js, NULL, "pass"), 0);
+
+    /* A config that is not the table's is refused as stale (exit 2). */
+    char cfg[256];
+    snprintf(cfg, sizeof cfg, "/tmp/saw_test_validate_%ld.ini", (long)getpid());
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "sed 's/^b_m *=.*/b_m = 3.1/' tables/default.ini > %s", cfg);
+    cr_assert_eq(system(cmd), 0);
+    rc = run(NULL, 0, "%s/saw-sim validate --tables %s --config %s --points 5 2>/dev/null", bin(), t, cfg);
+    cr_expect_eq(rc, 2);
+    remove(cfg);
+    rc = run(NULL, 0, ENV "%s/saw-sim validate --tables %s --config tables/default.ini "
+             "--points 5 > /dev/null", bin(), t);
+    cr_expect_eq(rc, 0);
+}
+
+Test(validate, bad_usage_exits_2_with_one_line)
+{
+    const char *b = bin();
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --points 5 2>/dev/null", b), 2);
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --tables /nonexistent.h5 2>/dev/null", b), 2);
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --tables x.h5 --points 0 2>/dev/null", b), 2);
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --tables x.h5 --points 5 --pairs 6 2>/dev/null", b), 2);
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --tables x.h5 --check bogus 2>/dev/null", b), 2);
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --tables x.h5 --dt 0.01 2>/dev/null", b), 2);
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --tables x.h5 --max-rel-error 0 2>/dev/null", b), 2);
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --tables x.h5 --frobnicate 2>/dev/null", b), 2);
+    cr_expect_eq(run(NULL, 0, "%s/saw-sim validate --help > /dev/null", b), 0);
+    static char err[4096];
+    run(err, sizeof err, "%s/saw-sim validate --tables x.h5 --points abc 2>&1", b);
+    int lines = 0;
+    for (const char *s = err; *s; s++)
+        lines += *s == '\n';
+    cr_expect_eq(lines, 1, "%s", err);
+    cr_expect(strstr(err, "--points") != NULL, "%s", err);
+}
