@@ -328,8 +328,12 @@ int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options 
     s->sc = sc;
     s->strategy = strategy;
     s->mode = mode;
+    /* auto: the tables and direct solves once per step, expanded to first order in the
+     * step (on the paper run this differs from per-stage lookups by 4e-4 deg/s RMS in
+     * p(t), max 8e-3, at a quarter of the lookups); the linear provider per stage, so the
+     * closed loop is integrated by plain RK4 (the eq. (8)-(9) order test). */
     s->per_step = sc->aero_eval == SAW_EVAL_STEP ||
-                  (sc->aero_eval == SAW_EVAL_AUTO && mode == SAW_AEROMODE_DIRECT);
+                  (sc->aero_eval == SAW_EVAL_AUTO && mode != SAW_AEROMODE_LINEAR);
     if (mode == SAW_AEROMODE_TABLE)
         saw_sim_table_aero_init(&s->tab, &s->aero, o->table, sc->refuse_offgrid);
     else if (mode == SAW_AEROMODE_LINEAR) {
@@ -462,9 +466,10 @@ int saw_sim_aero_mode(const saw_sim *s) { return s->mode; }
 
 /* ---- one run --------------------------------------------------------------------------- */
 
-/* Inputs that depend on time only (three distinct times per RK4 step). */
+/* Inputs that depend on time (three distinct times per RK4 step) and the held gusts. */
 typedef struct tinput {
-    double t, Vs, Vair, alpha, q, r, sched, bte_c, ble_c;
+    double t, Vs, alpha_trim, r, bte_c, ble_c; /* time only */
+    double Vair, alpha, q, sched;              /* also the gust sample */
 } tinput;
 
 /* What stays fixed over one step. */
@@ -487,22 +492,25 @@ typedef struct aux {
     int aflags;
 } aux;
 
-static void set_time(const saw_sim *s, const hold *h, double t, tinput *ti)
+/* The part of tinput that depends on t alone (the speed schedule, its trim curve and the
+ * reference); the end of one step is the start of the next, so it is computed once. */
+static void time_base(const saw_sim *s, double t, tinput *ti)
 {
-    const saw_scenario *sc = s->sc;
-    double bte, ble, at;
     ti->t = t;
-    ti->Vs = saw_scenario_speed(sc, t);
-    curve_at(s, ti->Vs, &at, &bte, &ble);
-    ti->bte_c = bte;
-    ti->ble_c = ble;
+    ti->Vs = saw_scenario_speed(s->sc, t);
+    curve_at(s, ti->Vs, &ti->alpha_trim, &ti->bte_c, &ti->ble_c);
+    ti->r = saw_scenario_ref(s->sc, t);
+}
+
+/* The part that depends on the gusts held over the step. */
+static void time_gust(const saw_sim *s, const hold *h, tinput *ti)
+{
     ti->Vair = ti->Vs - h->ug;
     if (ti->Vair < 1.0)
         ti->Vair = 1.0;
-    ti->alpha = at - h->wg / ti->Vair;
+    ti->alpha = ti->alpha_trim - h->wg / ti->Vair;
     ti->q = 0.5 * s->rho_kg_m3 * ti->Vair * ti->Vair;
-    ti->r = saw_scenario_ref(sc, t);
-    double k = sc->schedule_k;
+    double k = s->sc->schedule_k;
     ti->sched = k == 0 ? 1.0 : k == 1 ? ti->q / s->q_ref_Pa : pow(ti->q / s->q_ref_Pa, k);
 }
 
@@ -628,7 +636,10 @@ static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, d
         if (s->per_step) {
             const saw_sim_wing_out *b = &h->base[w];
             const saw_sim_wing_in *bi = &h->base_in[w];
-            o[w] = *b;
+            o[w].dM_dtef = b->dM_dtef;
+            o[w].dM_dlef = b->dM_dlef;
+            o[w].dM_dp = b->dM_dp;
+            o[w].flags = b->flags;
             o[w].M_Nm = b->M_Nm + b->dM_dtef * (in[w].tef_rad - bi->tef_rad) +
                         b->dM_dlef * (in[w].lef_rad - bi->lef_rad) +
                         b->dM_dp * (in[w].p_w_rad_s - bi->p_w_rad_s) +
@@ -669,20 +680,27 @@ static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, d
 /* Per-step aero linearization at the step's start state (commands from hold's B). */
 static int base_eval(saw_sim *s, hold *h, const tinput *ti, const double *x, saw_error *err)
 {
-    /* the surfaces at t_n: states, or for ideal actuators the commands, which need a
-     * derivative evaluation; one with a zero-moment base gives exactly those commands */
-    double dx[NX];
-    aux ax;
-    int per = s->per_step;
-    memset(h->base, 0, sizeof h->base);
-    memset(h->base_in, 0, sizeof h->base_in);
-    s->per_step = 1;
-    deriv(s, h, ti, x, dx, &ax, err);
-    s->per_step = per;
+    /* the surfaces at t_n: the actuator states, or for ideal actuators the commands, which
+     * need the control law: a derivative evaluation on a zero base gives exactly those */
+    double defl[4];
+    if (h->tau > 0) {
+        for (int i = 0; i < 4; i++)
+            defl[i] = x[X_TEL + i];
+    } else {
+        double dx[NX];
+        aux ax;
+        int per = s->per_step;
+        memset(h->base, 0, sizeof h->base);
+        memset(h->base_in, 0, sizeof h->base_in);
+        s->per_step = 1;
+        deriv(s, h, ti, x, dx, &ax, err);
+        s->per_step = per;
+        memcpy(defl, ax.defl, sizeof defl);
+    }
     double pr = x[X_P] - h->pg;
     saw_sim_wing_in in[2] = {
-        {ax.defl[0], ax.defl[2], ti->alpha, ti->Vair, -pr},
-        {ax.defl[1], ax.defl[3], ti->alpha, ti->Vair, pr},
+        {defl[0], defl[2], ti->alpha, ti->Vair, -pr},
+        {defl[1], defl[3], ti->alpha, ti->Vair, pr},
     };
     for (int w = 0; w < 2; w++) {
         int rc = s->aero.eval(s->aero.ctx, w, &in[w], &h->base[w], err);
@@ -794,7 +812,11 @@ int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersio
         h.ug = gust[SAW_TURB_U];
         h.wg = gust[SAW_TURB_W];
         h.pg = gust[SAW_TURB_P];
-        set_time(s, &h, t, &t0);
+        if (n == 0)
+            time_base(s, t, &t0);
+        else
+            t0 = t1; /* the previous step's end; its gust part is redone below */
+        time_gust(s, &h, &t0);
         if (s->per_step && (rc = base_eval(s, &h, &t0, x, err)))
             break;
         if ((rc = deriv(s, &h, &t0, x, k1, &ax, err)))
@@ -869,8 +891,10 @@ int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersio
             break;
 
         /* ---- RK4 step t_n -> t_n + dt ---- */
-        set_time(s, &h, t + 0.5 * dt, &th);
-        set_time(s, &h, t + dt, &t1);
+        time_base(s, t + 0.5 * dt, &th);
+        time_gust(s, &h, &th);
+        time_base(s, (n + 1) * dt, &t1);
+        time_gust(s, &h, &t1);
         for (int i = 0; i < NX; i++)
             xt[i] = x[i] + 0.5 * dt * k1[i];
         if ((rc = deriv(s, &h, &th, xt, k2, &axs, err)))

@@ -99,6 +99,8 @@ int main(void)
     int rc = 0;
     saw_sim_metrics m;
     const char *strat[] = {"allocate", "te-reversal"};
+    saw_scenario sc4 = sc;
+    sc4.aero_eval = SAW_EVAL_STAGE;
     for (int k = 0; k < 2; k++) {
         saw_sim_options o;
         saw_sim_options_default(&o);
@@ -106,14 +108,14 @@ int main(void)
         o.strategy = saw_scenario_strategy_parse(strat[k]);
         saw_sim *sim;
         double t0 = saw_cli_now();
-        if (saw_sim_create(&sim, &sc, &o, &err))
+        if (saw_sim_create(&sim, &sc4, &o, &err))
             return die(&err);
         double tc = saw_cli_now() - t0;
         double best = best_run(sim, 15, &m, &err, &rc);
         if (rc)
             return die(&err);
         printf("paper run (50 s, dt 1 ms, %s, aero per RK4 stage): %.2f ms best of 15 "
-               "(target <= 20 ms), %.1f ns per step, %.1f ns per lookup-step share; create "
+               "(8 lookups per step), %.1f ns per step, %.1f ns per lookup; create "
                "(trim curve) %.2f ms\n",
                strat[k], 1e3 * best, 1e9 * best / m.steps,
                1e9 * best / (double)m.lookups, 1e3 * tc);
@@ -132,7 +134,8 @@ int main(void)
         double best = best_run(sim, 15, &m, &err, &rc);
         if (rc)
             return die(&err);
-        printf("paper run, aero once per step: %.2f ms, %.1f ns per step (%llu lookups)\n",
+        printf("paper run (50 s, dt 1 ms, allocate, aero once per step = the default): %.2f ms "
+               "best of 15 (target <= 20 ms), %.1f ns per step (%llu lookups)\n",
                1e3 * best, 1e9 * best / m.steps, (unsigned long long)m.lookups);
         saw_sim_free(sim);
     }

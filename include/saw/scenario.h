@@ -101,7 +101,8 @@ typedef struct saw_scenario {
     int strategy;               /* SAW_STRAT_* (default allocate) */
     int aero;                   /* SAW_AEROMODE_* (default table) */
     int aero_eval;              /* SAW_EVAL_*: aero per RK4 stage or once per step with
-                                   its sensitivities (default auto: stage, step for direct) */
+                                   its sensitivities (default auto: step for table and
+                                   direct, stage for linear) */
     int refuse_offgrid;         /* 1: an off-grid lookup fails the run; 0: clamp and count */
     int record_every;           /* trace every n-th step (default 1) */
 
