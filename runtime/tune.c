@@ -613,6 +613,7 @@ static int tuner_init(tuner *T, const saw_scenario *sc, const saw_table *table,
                 s->n_rnd = 0;
                 s->v_ref_m_s = v_ref;
             }
+            s->seed = o->seed;
             T->run[c] = (uint64_t)k;
             size_t r = saw_sim_trace_rows(s);
             if (r > rows)
@@ -728,7 +729,7 @@ static int tuner_eval(tuner *T, const saw_tune_gains *g, saw_tune_eval *e, saw_e
             case_out *co = &T->out[c];
             memset(co, 0, sizeof *co);
             saw_error_clear(&co->err);
-            co->rc = saw_sim_run(T->sims[c], T->cs[c].seed, T->run[c], NULL, &tr, &m, &co->err);
+            co->rc = saw_sim_run(T->sims[c], T->o->seed, T->run[c], NULL, &tr, &m, &co->err);
             if (co->rc == SAW_OK)
                 judge(T, &T->cs[c], &m, &tr, co);
         }

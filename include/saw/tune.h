@@ -105,7 +105,8 @@ typedef struct saw_tune_options {
     const double *speeds;   /* [m/s] constant-speed cases, or NULL: the scenario's schedule */
     int n_speeds;
     int n_seeds;            /* [-] turbulence runs per speed (>= 1, default 1) */
-    uint64_t seed;          /* turbulence seed (default: set by the caller, e.g. sc->seed) */
+    uint64_t seed;          /* turbulence seed of every case (default 1, the scenario
+                               default; saw-sim tune passes turbulence.seed or --seed) */
     double w20_m_s;         /* [m/s] Dryden W20 of the cases, or NaN: the scenario's */
     unsigned params;        /* bit (1u << SAW_TUNE_*) set: may be searched (default all) */
     double mu;              /* [-] weight of the requirement penalties (default 10) */
