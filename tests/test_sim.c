@@ -774,3 +774,73 @@ Test(sim, saw_sim_run_linear_writes_csv_and_json)
     remove(scn);
     remove(csv);
 }
+
+Test(sim, allocate_redistributes_a_saturated_surface_exactly)
+{
+    /* TE limited to 0.1 deg: the least-norm split saturates it and the LE takes the rest,
+     * so the achieved roll acceleration is still the PID's and p(t) is still eq. (8)'s */
+    saw_scenario sc;
+    saw_error err = {0};
+    static char txt[4096];
+    snprintf(txt, sizeof txt, "%s", lin_text("allocate", 1e-3, 6.0, 40.0, 3.0, NULL));
+    char *p = strstr(txt, "te_min_deg = -45\nte_max_deg = 45");
+    cr_assert_not_null(p);
+    memcpy(p, "te_min_deg = -.1\nte_max_deg = .1", 32);
+    saw_sim *sim = make(&sc, txt, &err);
+    cr_assert_float_eq(sc.te_max_rad, 0.1 * DEG, 1e-15);
+    size_t nr = saw_sim_trace_rows(&sc);
+    saw_sim_trace tr = {calloc(nr * SAW_SIM_NCOL, sizeof(double)), nr, 0, 0};
+    saw_sim_metrics m;
+    cr_assert_eq(saw_sim_run(sim, 1, 0, NULL, &tr, &m, &err), SAW_OK, "%s", err.msg);
+    double emax = 0;
+    for (size_t i = 0; i < nr; i++) {
+        const double *row = tr.rows + i * SAW_SIM_NCOL;
+        double pa, phia;
+        analytic(6.0, 40.0, 2 * DEG, row[SAW_SIM_C_T], &pa, &phia);
+        emax = fmax(emax, fabs(row[SAW_SIM_C_P] * DEG - pa));
+    }
+    cr_expect_float_eq(m.max_tef_deg, 0.1, 1e-12, "TE at its limit");
+    cr_expect_gt(m.saturated_s, 0.1);
+    cr_expect_gt(m.max_lef_deg, 0.1, "LE carries the rest");
+    cr_expect_lt(emax, rk4_tol(6.0, 40.0, 2 * DEG, 1e-3), "p error %g", emax);
+    free(tr.rows);
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+}
+
+Test(sim, paper_aero_once_per_step_matches_per_stage)
+{
+    saw_table *t = coarse_table(NULL);
+    saw_scenario sc;
+    saw_error err = {0};
+    cr_assert_eq(saw_scenario_load(&sc, "tables/paper.ini", &err), SAW_OK, "%s", err.msg);
+    double *rows[2];
+    size_t nr = saw_sim_trace_rows(&sc);
+    for (int k = 0; k < 2; k++) {
+        sc.aero_eval = k ? SAW_EVAL_STAGE : SAW_EVAL_STEP;
+        saw_sim_options o;
+        saw_sim_options_default(&o);
+        o.table = t;
+        saw_sim *sim;
+        cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+        rows[k] = calloc(nr * SAW_SIM_NCOL, sizeof(double));
+        saw_sim_trace tr = {rows[k], nr, 0, 0};
+        saw_sim_metrics m;
+        cr_assert_eq(saw_sim_run(sim, 1, 0, NULL, &tr, &m, &err), SAW_OK, "%s", err.msg);
+        cr_expect_eq(m.lookups, k ? 8 * (uint64_t)m.steps + 2 : 2 * (uint64_t)m.steps + 2);
+        saw_sim_free(sim);
+    }
+    double s2 = 0, mx = 0;
+    for (size_t i = 0; i < nr; i++) {
+        double d = rows[0][i * SAW_SIM_NCOL + SAW_SIM_C_P] - rows[1][i * SAW_SIM_NCOL + SAW_SIM_C_P];
+        s2 += d * d;
+        mx = fmax(mx, fabs(d));
+    }
+    cr_log_info("per step vs per stage: p RMS %.2e deg/s, max %.2e deg/s\n", sqrt(s2 / nr), mx);
+    cr_expect_lt(sqrt(s2 / nr), 2e-3);
+    cr_expect_lt(mx, 0.04);
+    free(rows[0]);
+    free(rows[1]);
+    saw_scenario_free(&sc);
+    saw_table_free(t);
+}
