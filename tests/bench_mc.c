@@ -3,8 +3,8 @@
  * (tables/paper.ini) with moderate Dryden turbulence at dt = 2 ms on the default table,
  * on 1 and 2 threads, and the projected time of 10,000 runs (target: < 60 s on 2 cores).
  * Also the cost of one turbulence step (constant and varying speed), and both aero
- * evaluation modes of the scenario (per RK4 stage, the default for tables, and once per
- * step with sensitivities).
+ * evaluation modes of the scenario (once per step with sensitivities, the default for
+ * tables, and at every RK4 stage).
  *
  * The table: $SAW_TABLE, else tables/default.h5; if neither loads, it is generated from
  * tables/default.ini with the sweep library into $TMPDIR (a few seconds) and removed.
@@ -145,8 +145,9 @@ int main(void)
            sc.duration_s, 1e3 * sc.dt_s, sc.duration_s / sc.dt_s, sc.w20_m_s, sc.turb_height_m,
            saw_scenario_strategy_name(sc.strategy), path);
 
-    const int evals[2] = {SAW_EVAL_AUTO, SAW_EVAL_STEP};
-    const char *names[2] = {"aero per RK4 stage (default)", "aero once per step"};
+    const int evals[2] = {SAW_EVAL_STEP, SAW_EVAL_STAGE};
+    const char *names[2] = {"aero once per step with sensitivities (sim.aero_eval = auto: the default "
+                            "for tables)", "aero at every RK4 stage (sim.aero_eval = stage)"};
     for (int e = 0; e < 2; e++) {
         sc.aero_eval = evals[e];
         double rms1, rms2;
