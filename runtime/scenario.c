@@ -404,11 +404,27 @@ static int parse_sections(parser *P, saw_scenario *s)
     TRY(get_num(P, "sim", "duration_s", ns ? t : NAN, R_GT0, &s->duration_s));
     if (isnan(s->duration_s))
         return missing(P, "sim", "duration_s", " (no [segment.N] to take it from)");
-    if (s->dt_s > s->duration_s)
-        return bad(P, find(P, "sim", "dt_s"), "must not exceed sim.duration_s",
-                   find(P, "sim", "dt_s")->val);
-    if (s->duration_s / s->dt_s > 1e9)
-        return bad(P, find(P, "sim", "dt_s"), "more than 1e9 steps", find(P, "sim", "dt_s")->val);
+    /* either key may be a default (no line): blame the one that was written */
+    entry *edt = find(P, "sim", "dt_s"), *edur = find(P, "sim", "duration_s");
+    if (s->dt_s > s->duration_s) {
+        if (edt)
+            return bad(P, edt, "must not exceed sim.duration_s", edt->val);
+        if (edur)
+            return bad(P, edur, "must be >= sim.dt_s (default 0.001)", edur->val);
+        return saw_error_set(P->err, SAW_E_INVAL,
+                             "%s: sim.duration_s: the schedule lasts %.9g s, less than dt_s",
+                             P->name, s->duration_s);
+    }
+    if (s->duration_s / s->dt_s > 1e9) {
+        if (edt)
+            return bad(P, edt, "more than 1e9 steps of sim.duration_s", edt->val);
+        if (edur)
+            return bad(P, edur, "more than 1e9 steps of sim.dt_s", edur->val);
+        return saw_error_set(P->err, SAW_E_INVAL,
+                             "%s: sim.duration_s: the schedule lasts %.9g s, more than 1e9 "
+                             "steps of sim.dt_s",
+                             P->name, s->duration_s);
+    }
 
     /* [event.N] */
     int ne = numbered(P, "event", SAW_SCN_MAX_EVENT, names);
@@ -440,9 +456,9 @@ static int parse_sections(parser *P, saw_scenario *s)
                            find(P, sec, "rise_s")->val);
             TRY(get_int(P, sec, "seed", 1, 0, 0x7fffffffL, &l));
             ev->seed = (uint64_t)l;
-            int nl = (int)ceil(ev->duration_s / ev->hold_s - 1e-9);
-            if (nl < 1)
-                nl = 1;
+            /* count in double first: a huge duration/hold must not overflow an int */
+            double nld = ceil(ev->duration_s / ev->hold_s - 1e-9);
+            int nl = nld < 1 ? 1 : nld > SAW_SCN_MAX_RANDOM ? SAW_SCN_MAX_RANDOM + 1 : (int)nld;
             if (s->n_rnd + nl > SAW_SCN_MAX_RANDOM)
                 return bad(P, find(P, sec, "hold_s"), "too many random levels (duration/hold)",
                            find(P, sec, "hold_s")->val);
@@ -509,7 +525,8 @@ static int parse_sections(parser *P, saw_scenario *s)
             TRY(get_req(P, sec, "amplitude_deg_s", R_ANY, &amp, ""));
             TRY(get_req(P, sec, "period_s", R_GT0, &per, ""));
             TRY(get_num(P, sec, "offset_deg_s", 0.0, R_ANY, &off));
-            int nstep = (int)ceil(dur / (per / 2) - 1e-9);
+            double nsd = ceil(dur / (per / 2) - 1e-9); /* in double: no int overflow */
+            int nstep = nsd < 1 ? 1 : nsd > SAW_SCN_MAX_LEVEL ? SAW_SCN_MAX_LEVEL + 1 : (int)nsd;
             if (s->n_level + nstep > SAW_SCN_MAX_LEVEL)
                 return bad(P, find(P, sec, "period_s"), "too many steps (duration/period)",
                            find(P, sec, "period_s")->val);

@@ -226,3 +226,22 @@ Test(scenario, names_round_trip)
         cr_expect_eq(saw_scenario_aero_parse(saw_scenario_aero_name(i)), i);
     cr_expect_eq(saw_scenario_strategy_parse("TE"), -1);
 }
+
+Test(scenario, fuzz_regressions_default_keys_and_huge_counts)
+{
+    /* dt_s left at its default while the schedule is shorter than it, or absurdly long:
+     * the message names the key that was written (once a NULL-entry crash) */
+    expect_error("[speed]\ninitial_m_s = 40\n[sim]\nduration_s = 0.0001\n", SAW_E_INVAL,
+                 "t.ini:4: sim.duration_s: must be >= sim.dt_s (default 0.001)");
+    expect_error("[speed]\ninitial_m_s = 40\n[segment.1]\nkind = ramp\n"
+                 "speed_m_s = 5055555555555555555555555555\naccel_m_s2 = 1\n",
+                 SAW_E_INVAL, "sim.duration_s: the schedule lasts");
+    /* a square wave or random event with more steps than fit: refused, no int overflow */
+    expect_error("[speed]\ninitial_m_s = 40\n[sim]\nduration_s = 10\n[reference.1]\n"
+                 "kind = square\nt_s = 0\nduration_s = 8e300\namplitude_deg_s = 2\n"
+                 "period_s = 1e-300\n",
+                 SAW_E_INVAL, "reference.1.period_s: too many steps (duration/period)");
+    expect_error("[speed]\ninitial_m_s = 40\n[sim]\nduration_s = 10\n[event.1]\nkind = random\n"
+                 "t_s = 0\nduration_s = 1e300\namplitude_m_s = 3\nhold_s = 1e-300\n",
+                 SAW_E_INVAL, "event.1.hold_s: too many random levels");
+}
