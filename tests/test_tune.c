@@ -275,6 +275,38 @@ Test(tune, linear_plant_from_poor_gains_meets_every_requirement)
     saw_scenario_free(&sc);
 }
 
+Test(tune, kd_and_a_declared_tau_d_are_searched_and_tau_d_stays_above_2dt)
+{
+    saw_scenario sc;
+    char text[4096];
+    snprintf(text, sizeof text, "%s", lin_text(2e-3, 2, 2, 5, NULL));
+    char *t2;
+    saw_error err = {0};
+    const saw_tune_kv kv[2] = {{"controller", "kd", "0.05"}, {"controller", "tau_d_s", "0.004"}};
+    cr_assert_eq(saw_tune_set_keys(text, "kd.ini", 2, kv, &t2, &err), SAW_OK, "%s", err.msg);
+    parse(&sc, t2);
+    saw_tune_options o;
+    saw_tune_options_default(&o);
+    o.nm.max_evals = 60;
+    saw_tune_result r;
+    cr_assert_eq(saw_tune_run(&sc, NULL, &o, &r, &err), SAW_OK, "%s", err.msg);
+    cr_expect_eq(r.searched, (1u << SAW_TUNE_NPAR) - 1, "all five searched: 0x%x", r.searched);
+    cr_expect_geq(r.tuned.v[SAW_TUNE_TAU_D], 2 * sc.dt_s, "tau_d %g", r.tuned.v[SAW_TUNE_TAU_D]);
+    cr_expect_lt(r.after.cost, r.before.cost);
+    cr_expect_eq(r.nm.evals, 60);
+    /* the same search with kd, tau_d left out: only kp, ki, k move */
+    saw_tune_result r2;
+    o.params = (1u << SAW_TUNE_KP) | (1u << SAW_TUNE_KI) | (1u << SAW_TUNE_K);
+    cr_assert_eq(saw_tune_run(&sc, NULL, &o, &r2, &err), SAW_OK, "%s", err.msg);
+    cr_expect_eq(r2.tuned.v[SAW_TUNE_KD], 0.05);
+    cr_expect_eq(r2.tuned.v[SAW_TUNE_TAU_D], 0.004);
+    cr_expect_str_eq(r2.held_why[SAW_TUNE_KD], "not selected");
+    saw_tune_result_free(&r);
+    saw_tune_result_free(&r2);
+    saw_scenario_free(&sc);
+    free(t2);
+}
+
 Test(tune, cost_is_independent_of_the_thread_count_and_seeded)
 {
     /* te with the q-schedule on a constant-derivative plant: the controller's model is

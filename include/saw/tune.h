@@ -36,7 +36,8 @@
  * so that the search prefers gain sets that diverge later, then ones that do not.
  * Windows without TE authority (saw_sim_window.te_authority == 0) are excused for the
  * TE-only strategies (te, te-reversal): near the reversal speed no TE law can track, so
- * they enter neither the penalties nor the requirement checks (they are counted).
+ * they enter neither the settling and overshoot terms nor those requirement checks (they
+ * are counted); the deflection limit and the saturated time hold over the whole run.
  *
  * Search: Nelder-Mead (Nelder & Mead 1965, Comput. J. 7:308) with the standard
  * coefficients (reflection 1, expansion 2, contraction 1/2, shrink 1/2; Lagarias et al.
