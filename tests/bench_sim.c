@@ -43,8 +43,6 @@ static int get_table(saw_table **t, saw_error *err, char *which, size_t n)
     char path[1024];
     snprintf(path, sizeof path, "%s/test_sim_coarse.h5", dir && *dir ? dir : "/tmp");
     snprintf(which, n, "%s (coarse default wing)", path);
-    if (saw_table_load(t, path, NULL, err) == SAW_OK)
-        return SAW_OK;
     saw_wing w;
     int rc = saw_config_load(&w, "tables/default.ini", err);
     if (rc)
@@ -54,6 +52,14 @@ static int get_table(saw_table **t, saw_error *err, char *which, size_t n)
     for (int i = 0; i < 4; i++)
         if ((rc = saw_config_parse_axis(ax[i], g[i], "grid", err)))
             return rc;
+    char hash[65];
+    if ((rc = saw_config_hash(&w, hash, err)))
+        return rc;
+    saw_table_load_options lo = {hash};
+    if (saw_table_load(t, path, &lo, err) == SAW_OK) {
+        saw_config_free(&w);
+        return SAW_OK;
+    }
     saw_sweep_options o;
     saw_sweep_options_default(&o);
     saw_sweep_result res;

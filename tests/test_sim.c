@@ -383,8 +383,12 @@ static saw_table *coarse_table(saw_wing *wing_out)
     const char *dir = getenv("SAW_BIN");
     char path[1024];
     snprintf(path, sizeof path, "%s/test_sim_coarse.h5", dir && *dir ? dir : "/tmp");
+    /* regenerate when tables/default.ini changed: the table records its config's hash */
+    char hash[65];
+    cr_assert_eq(saw_config_hash(&w, hash, &err), SAW_OK, "%s", err.msg);
+    saw_table_load_options lo = {hash};
     saw_table *t = NULL;
-    if (saw_table_load(&t, path, NULL, &err) != SAW_OK) {
+    if (saw_table_load(&t, path, &lo, &err) != SAW_OK) {
         saw_sweep_options o;
         saw_sweep_options_default(&o);
         saw_sweep_result res;
