@@ -137,6 +137,32 @@ double saw_turb_psd(const saw_turb_spec *s, int channel, double V_m_s, double om
     }
 }
 
+/* (cos 2 pi u, sin 2 pi u) for u in (0, 1) without libm: 2 pi u = q pi/2 + pi/4 + phi with
+ * quadrant q = floor(4u) and phi = (4u - q - 1/2) pi/2 in [-pi/4, pi/4) (4u - q is exact);
+ * sin phi, cos phi by their Taylor series to phi^15 / phi^16 (truncation < 5e-17 for
+ * |phi| <= pi/4), then the rotations by pi/4 and q pi/2. Within a few 1e-16 of libm's
+ * sincos, a third of its cost here, and the same bits on every machine (no ifunc
+ * variants). */
+static inline void unit_circle(double u, double *c, double *s)
+{
+    double x4 = 4.0 * u;
+    int q = (int)x4;
+    double phi = (x4 - (double)q - 0.5) * (M_PI / 2.0), p2 = phi * phi;
+    double sp = phi * (1.0 + p2 * (-1.0 / 6 + p2 * (1.0 / 120 + p2 * (-1.0 / 5040 + p2 * (1.0 / 362880 +
+                p2 * (-1.0 / 39916800 + p2 * (1.0 / 6227020800.0 + p2 * (-1.0 / 1307674368000.0))))))));
+    double cp = 1.0 + p2 * (-0.5 + p2 * (1.0 / 24 + p2 * (-1.0 / 720 + p2 * (1.0 / 40320 +
+                p2 * (-1.0 / 3628800 + p2 * (1.0 / 479001600.0 + p2 * (-1.0 / 87178291200.0 +
+                p2 * (1.0 / 20922789888000.0))))))));
+    const double r = 0.70710678118654752440; /* cos pi/4 = sin pi/4 */
+    double C = (cp - sp) * r, S = (cp + sp) * r; /* cos, sin of pi/4 + phi */
+    switch (q & 3) {
+    case 0: *c = C; *s = S; break;
+    case 1: *c = -S; *s = C; break;
+    case 2: *c = -C; *s = -S; break;
+    default: *c = S; *s = -C; break;
+    }
+}
+
 /* Four independent N(0,1) for (key, counter): Philox4x64-10 (Salmon et al., SC'11), the
  * 53 high bits of each word as a uniform in (0, 1), Box-Muller on the two pairs. */
 static void normals4(uint64_t seed, uint64_t run, uint64_t step, uint64_t domain,
@@ -149,9 +175,10 @@ static void normals4(uint64_t seed, uint64_t run, uint64_t step, uint64_t domain
     for (int i = 0; i < 4; i += 2) {
         double u1 = ((double)(r.v[i] >> 11) + 0.5) * two53; /* (0,1): log finite */
         double u2 = ((double)(r.v[i + 1] >> 11) + 0.5) * two53;
-        double rad = sqrt(-2.0 * log(u1)), th = 2.0 * M_PI * u2;
-        eta[i] = rad * cos(th);
-        eta[i + 1] = rad * sin(th);
+        double rad = sqrt(-2.0 * log(u1)), c, s;
+        unit_circle(u2, &c, &s);
+        eta[i] = rad * c;
+        eta[i + 1] = rad * s;
     }
 }
 

@@ -452,6 +452,66 @@ Test(turb, forward_euler_would_inflate_variance)
     cr_expect_float_eq(t.bp, b, 1e-14);
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+Test(turb, driving_noise_is_standard_normal_kolmogorov_smirnov)
+{
+    /* With dt >> every time constant one step forgets the past (a = 0, Q = P): the outputs
+     * are then fresh draws, u_g/sigma_u = eta_0, p_g/sigma_p = eta_3 and w_g/sigma_w =
+     * eta_1/2 + (sqrt3/2) eta_2 -- a rotation of one Box-Muller pair, normal only if its
+     * angle is uniform. KS distance against Phi at the 0.1 % level (1.95/sqrt n), and
+     * skewness/excess kurtosis within 5 standard errors. */
+    saw_turb_params p = test_params(1e4);
+    saw_turb t;
+    saw_error err;
+    cr_assert_eq(saw_turb_init(&t, &p, SEED, 11, &err), SAW_OK);
+    enum { N = 200000 };
+    double *x[3];
+    for (int ch = 0; ch < 3; ch++)
+        cr_assert((x[ch] = malloc(N * sizeof(double))));
+    for (long k = 0; k < N; k++) {
+        double o[3];
+        saw_turb_step(&t, V_TEST, o);
+        for (int ch = 0; ch < 3; ch++)
+            x[ch][k] = o[ch] / channel_sigma(&t.spec, ch);
+    }
+    cr_assert_eq(t.au, 0.0);
+    for (int ch = 0; ch < 3; ch++) {
+        double m1 = 0, m2 = 0, m3 = 0, m4 = 0;
+        for (long k = 0; k < N; k++)
+            m1 += x[ch][k];
+        m1 /= N;
+        for (long k = 0; k < N; k++) {
+            double d = x[ch][k] - m1;
+            m2 += d * d;
+            m3 += d * d * d;
+            m4 += d * d * d * d;
+        }
+        m2 /= N;
+        m3 /= N;
+        m4 /= N;
+        double skew = m3 / pow(m2, 1.5), kurt = m4 / (m2 * m2) - 3.0;
+        qsort(x[ch], N, sizeof(double), cmp_double);
+        double D = 0.0;
+        for (long k = 0; k < N; k++) {
+            double F = 0.5 * erfc(-x[ch][k] / M_SQRT2);
+            D = fmax(D, fmax(fabs(F - (double)k / N), fabs((double)(k + 1) / N - F)));
+        }
+        cr_log_info("ch %d: KS D = %.5f (limit %.5f), skew %.4f, kurt %.4f", ch, D,
+                    1.95 / sqrt(N), skew, kurt);
+        cr_expect(D < 1.95 / sqrt((double)N), "ch %d: KS D = %.5f", ch, D);
+        cr_expect(fabs(skew) < 5.0 * sqrt(6.0 / N), "ch %d skew %.4f", ch, skew);
+        cr_expect(fabs(kurt) < 5.0 * sqrt(24.0 / N), "ch %d kurtosis %.4f", ch, kurt);
+        cr_expect(fabs(m1) < 5.0 / sqrt((double)N) && fabs(m2 - 1.0) < 5.0 * sqrt(2.0 / N),
+                  "ch %d mean %.4f var %.4f", ch, m1, m2);
+        free(x[ch]);
+    }
+}
+
 /* --------------------------------------------------------- reproducibility, streams */
 
 Test(turb, same_seed_and_run_give_identical_gusts)
