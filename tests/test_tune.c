@@ -431,13 +431,15 @@ Test(tune, rewrite_adds_missing_sections_and_refuses_duplicates_and_bad_values)
  * grid of tables/default.ini generated here once per build dir and shared by the tests of
  * this file (written atomically: concurrent test processes never see a partial file). It
  * covers the paper scenario's speeds (40..72 m/s), trim alpha and deflections. */
-static saw_table *wing_table(void)
+static saw_table *wing_table_at(char *path_out, size_t n)
 {
     saw_table *t = NULL;
     saw_error err = {0};
     const char *def = getenv("SAW_DEFAULT_TABLE");
-    if (def && *def && saw_table_load(&t, def, NULL, &err) == SAW_OK)
+    if (def && *def && saw_table_load(&t, def, NULL, &err) == SAW_OK) {
+        snprintf(path_out, n, "%s", def);
         return t;
+    }
     static const char *const grid[4] = {"-10:2:10", "-10:5:10", "-2:1:6", "33:3:81"};
     saw_wing w;
     cr_assert_eq(saw_config_load(&w, "tables/default.ini", &err), SAW_OK, "%s", err.msg);
@@ -457,7 +459,14 @@ static saw_table *wing_table(void)
         cr_assert_eq(saw_table_load(&t, path, NULL, &err), SAW_OK, "%s", err.msg);
     }
     saw_config_free(&w);
+    snprintf(path_out, n, "%s", path);
     return t;
+}
+
+static saw_table *wing_table(void)
+{
+    char path[1024];
+    return wing_table_at(path, sizeof path);
 }
 
 /* tables/paper.ini with poor gains (a sluggish PI: 15x too little kp, 150x too little ki)
@@ -703,4 +712,51 @@ Test(tune, saw_sim_tune_writes_a_scenario_that_runs_and_a_json_report)
     remove(scn);
     remove(tuned);
     remove(csv);
+}
+
+/* ---- tools/plot_table.py ----------------------------------------------------------------- */
+
+Test(tune, plot_table_marks_the_te_reversal_speed_where_dM_dtef_crosses_zero, .timeout = 120)
+{
+    char path[1024], png[256], cmd[2048], out[8192];
+    saw_table *t = wing_table_at(path, sizeof path);
+    /* the crossing computed here from the loaded table, at alpha 2, tef = lef = 0 */
+    int nv = saw_table_axis_len(t, SAW_AX_SPEED);
+    const double *V = saw_table_axis(t, SAW_AX_SPEED);
+    saw_table_cursor c;
+    saw_table_cursor_init(&c, 1);
+    double prev = NAN, v_rev = NAN;
+    for (int i = 0; i < nv && isnan(v_rev); i++) {
+        double x[4] = {0, 0, 2, V[i]}, o[SAW_TABLE_NOUT];
+        cr_assert_geq(saw_table_interp(t, &c, x, o), 0);
+        double d = o[SAW_T_DM_DTEF];
+        if (i > 0 && prev > 0 && d <= 0)
+            v_rev = V[i - 1] + prev / (prev - d) * (V[i] - V[i - 1]);
+        prev = d;
+    }
+    cr_assert(isfinite(v_rev), "the default wing reverses its TE surface on the table's range");
+    snprintf(png, sizeof png, "/tmp/saw_test_tune_plot_%d.png", (int)getpid());
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 tools/plot_table.py %s -o %s --alpha 2 "
+             "--tef=-10,0,10 2>&1", path, png);
+    cr_assert_eq(sh(cmd, out, sizeof out), 0, "%s", out);
+    const char *l = strstr(out, "alpha_deg=2 tef_deg=0 lef_deg=0 v_rev_m_s=");
+    cr_assert_not_null(l, "%s", out);
+    double py = strtod(l + strlen("alpha_deg=2 tef_deg=0 lef_deg=0 v_rev_m_s="), NULL);
+    cr_log_info("TE reversal at alpha 2 deg: %.4f m/s (C), %.4f m/s (plot_table.py)\n", v_rev, py);
+    cr_expect_lt(fabs(py - v_rev), 1e-3);
+    FILE *f = fopen(png, "rb");
+    cr_assert_not_null(f);
+    unsigned char sig[8] = {0};
+    cr_expect_eq(fread(sig, 1, 8, f), 8);
+    fclose(f);
+    cr_expect(!memcmp(sig, "\x89PNG\r\n\x1a\n", 8), "a PNG file");
+    remove(png);
+    /* bad input: outside the alpha axis, unknown format */
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 tools/plot_table.py %s -o %s --alpha 40 2>&1",
+             path, png);
+    cr_expect_eq(sh(cmd, out, sizeof out), 2);
+    cr_expect(strstr(out, "alpha_deg = 40 outside the table's axis"), "%s", out);
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 tools/plot_table.py %s -o /tmp/x.gif 2>&1", path);
+    cr_expect_eq(sh(cmd, out, sizeof out), 2);
+    saw_table_free(t);
 }
