@@ -9,6 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 #include <dirent.h>
+#include <sys/wait.h>
 
 #include "saw/sweep.h"
 #include "saw/table.h"
@@ -681,4 +682,103 @@ Test(table, table1_record_from_semiwing_derivatives)
     saw_sweep_record(&r, V, rho, S, b, Ixx, rec);
     for (int k = 0; k < SAW_TABLE_NOUT; k++)
         cr_assert(isnan(rec[k]));
+}
+
+/* ---- the programs: saw-sim info / lookup ---- */
+static const char *bin(void)
+{
+    const char *b = getenv("SAW_BIN");
+    return b ? b : "build";
+}
+
+/* Run a shell command line; returns the exit status, stdout and stderr in files. */
+static int sh(const char *cmdline)
+{
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "%s >%s/out.txt 2>%s/err.txt", cmdline, dir, dir);
+    int st = system(cmd);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static char *read_text(const char *name)
+{
+    FILE *f = fopen(pathf(name), "r");
+    cr_assert_not_null(f);
+    static char buf[1 << 16];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+    return buf;
+}
+
+Test(table, lookup_program_writes_every_output)
+{
+    const char *p = pathf("cli.h5");
+    free(make_table(p, 0, -1, 0));
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "printf 'tef_deg,lef_deg,alpha_deg,speed_m_s\\n1,2,3,25\\n# comment\\n\\n12,0,0,30\\n' "
+             "| %s/saw-sim lookup %s",
+             bin(), p);
+    cr_assert_eq(sh(cmd), 0, "%s", read_text("err.txt"));
+    char *out = read_text("out.txt");
+    char *line2 = strchr(out, '\n');
+    cr_assert_not_null(line2);
+    *line2++ = '\0';
+    /* header: the inputs, every output by name, flags */
+    char expect[2048] = "tef_deg,lef_deg,alpha_deg,speed_m_s";
+    for (int k = 0; k < SAW_TABLE_NOUT; k++) {
+        strcat(expect, ",");
+        strcat(expect, saw_table_columns()[k].name);
+    }
+    strcat(expect, ",flags");
+    cr_assert_str_eq(out, expect);
+    double v[4 + SAW_TABLE_NOUT + 1];
+    char *s = line2;
+    for (int i = 0; i < 4 + SAW_TABLE_NOUT + 1; i++) {
+        v[i] = strtod(s, &s);
+        s++;
+    }
+    double x[4] = {1, 2, 3, 25};
+    for (int k = 0; k < SAW_TABLE_NOUT; k++)
+        cr_assert_float_eq(v[4 + k], mlin(k, x), 1e-12 * (1 + fabs(v[4 + k])), "output %d", k);
+    cr_assert_eq(v[4 + SAW_TABLE_NOUT], 0);
+    /* the clamped row is flagged and reported */
+    cr_assert(strstr(read_text("err.txt"), "1 of 2 rows clamped"), "%s", read_text("err.txt"));
+
+    snprintf(cmd, sizeof cmd, "printf '1,2,3,25\\n1,2,three,25\\n' | %s/saw-sim lookup %s", bin(),
+             p);
+    cr_assert_eq(sh(cmd), 2);
+    cr_assert(strstr(read_text("err.txt"), "<stdin>:2: expected 4 numbers"), "%s",
+              read_text("err.txt"));
+    snprintf(cmd, sizeof cmd, "printf '12,2,3,25\\n' | %s/saw-sim lookup --refuse %s", bin(), p);
+    cr_assert_eq(sh(cmd), 1);
+    cr_assert(strstr(read_text("err.txt"), "<stdin>:1: point (12, 2, 3, 25) is outside the grid"),
+              "%s", read_text("err.txt"));
+    snprintf(cmd, sizeof cmd, "%s/saw-sim lookup %s/nope.h5 </dev/null", bin(), dir);
+    cr_assert_eq(sh(cmd), 2);
+}
+
+Test(table, info_program_describes_the_table)
+{
+    const char *p = pathf("info.h5");
+    free(make_table(p, 0, 17, SAW_AERO_NOT_CONVERGED));
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "%s/saw-sim info %s", bin(), p);
+    cr_assert_eq(sh(cmd), 0, "%s", read_text("err.txt"));
+    char *out = read_text("out.txt");
+    cr_assert(strstr(out, "alpha_deg     6 points  -4 .. 10 deg  non-uniform"), "%s", out);
+    cr_assert(strstr(out, "status: 239 converged, 1 not converged, 0 diverged, 0 stalled"), "%s",
+              out);
+    cr_assert(strstr(out, "Cl_p             [1/rad]"), "%s", out);
+    cr_assert(strstr(out, "config_sha256      " HASH), "%s", out);
+    snprintf(cmd, sizeof cmd, "%s/saw-sim info --json %s", bin(), p);
+    cr_assert_eq(sh(cmd), 0);
+    out = read_text("out.txt");
+    cr_assert(strstr(out, "\"status\": {\"converged\": 239, \"not_converged\": 1"), "%s", out);
+    cr_assert(strstr(out, "\"name\": \"L_p\", \"units\": \"1/s\""), "%s", out);
+    snprintf(cmd, sizeof cmd, "%s/saw-sim info --help", bin());
+    cr_assert_eq(sh(cmd), 0);
+    snprintf(cmd, sizeof cmd, "%s/saw-sim info", bin());
+    cr_assert_eq(sh(cmd), 2);
 }
