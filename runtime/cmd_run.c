@@ -2,9 +2,15 @@
  * cmd_run.c -- saw-sim run: one closed-loop roll simulation of a scenario on a table (or on
  * direct solves, or on eq. (7)'s constant derivatives); writes the time series as CSV
  * (atomically) and prints a summary (text or JSON).
+ *
+ * Ctrl-C / SIGTERM: the handler only sets a flag (the program's); the simulation polls it
+ * and stops, the CSV writer checks it between rows and removes its temporary, so nothing
+ * is written and an earlier file at the target stays as it was. A second signal kills the
+ * process at once (SA_RESETHAND).
  */
 #include <getopt.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,6 +22,14 @@
 #include "saw/scenario.h"
 #include "saw/sim.h"
 #include "saw/table.h"
+
+static volatile sig_atomic_t stop_flag; /* set by the signal handler */
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_flag = 1;
+}
 
 static void usage(FILE *f)
 {
@@ -173,6 +187,10 @@ static int write_csv(const char *path, const saw_sim_trace *tr, saw_error *err)
         fprintf(o.fp, "%s%s", c ? "," : "", saw_sim_column_names[c]);
     fputc('\n', o.fp);
     for (size_t i = 0; i < tr->n_rows; i++) {
+        if ((i & 1023) == 0 && stop_flag) {
+            saw_cli_out_abort(&o);
+            return saw_error_set(err, SAW_E_INTR, "interrupted");
+        }
         const double *r = tr->rows + i * SAW_SIM_NCOL;
         for (int c = 0; c < SAW_SIM_NCOL; c++)
             fprintf(o.fp, "%s%.10g", c ? "," : "", r[c]);
@@ -248,6 +266,15 @@ int saw_sim_cmd_run(int argc, char **argv)
         return 2;
     }
 
+    struct sigaction sa, old_int, old_term;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    stop_flag = 0;
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+
     int status = 2;
     saw_scenario sc;
     saw_wing wing;
@@ -288,6 +315,7 @@ int saw_sim_cmd_run(int argc, char **argv)
     so.table = tab;
     so.strategy = strategy;
     so.aero_mode = mode;
+    so.stop = &stop_flag;
     if (mode == SAW_AEROMODE_DIRECT) {
         if (saw_direct_create(&direct, &wing, &da, &err)) {
             status = 1;
@@ -320,6 +348,7 @@ int saw_sim_cmd_run(int argc, char **argv)
         status = 1;
         goto done;
     }
+
     if (json)
         summary_json(stdout, &sc, sim, &m, wall, tr.n_rows);
     else
@@ -328,7 +357,12 @@ int saw_sim_cmd_run(int argc, char **argv)
 done:
     saw_scenario_free(&sc);
 done_noscn:
-    if (status)
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+    if (status && (err.code == SAW_E_INTR || stop_flag))
+        fprintf(stderr, "saw-sim run: interrupted; %s not written (an earlier file is left "
+                        "untouched)\n", out);
+    else if (status)
         fprintf(stderr, "saw-sim run: %s\n", err.msg);
     free(rows);
     saw_sim_free(sim);

@@ -44,6 +44,7 @@ const char *const saw_sim_column_names[SAW_SIM_NCOL] = {
 
 struct saw_sim {
     const saw_scenario *sc;
+    volatile sig_atomic_t *stop;   /* caller's stop flag or NULL */
     int strategy, mode, per_step;
     saw_sim_aero aero;
     saw_sim_table_aero tab;
@@ -326,6 +327,7 @@ int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options 
     if (!s)
         return saw_error_set(err, SAW_E_NOMEM, "sim: out of memory");
     s->sc = sc;
+    s->stop = o ? o->stop : NULL;
     s->strategy = strategy;
     s->mode = mode;
     /* auto: the tables and direct solves once per step, expanded to first order in the
@@ -889,6 +891,10 @@ int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersio
         }
         if (n == N)
             break;
+        if (s->stop && (n & 1023) == 0 && *s->stop) {
+            rc = saw_error_set(err, SAW_E_INTR, "interrupted at t = %.3f s", t);
+            break;
+        }
 
         /* ---- RK4 step t_n -> t_n + dt ---- */
         time_base(s, t + 0.5 * dt, &th);

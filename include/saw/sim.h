@@ -31,6 +31,7 @@
 #ifndef SAW_SIM_H
 #define SAW_SIM_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -109,6 +110,8 @@ typedef struct saw_sim_options {
                                    its ctx must outlive the sim and not be shared */
     int strategy;               /* SAW_STRAT_*, or -1: the scenario's */
     int aero_mode;              /* SAW_AEROMODE_*, or -1: the scenario's */
+    volatile sig_atomic_t *stop; /* if non-NULL, polled every 1024 steps: nonzero ends the
+                                    run with SAW_E_INTR (a program's signal flag) */
 } saw_sim_options;
 void saw_sim_options_default(saw_sim_options *o);
 
@@ -201,8 +204,9 @@ int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options 
 void saw_sim_free(saw_sim *s);
 
 /* One run. seed/run key the turbulence (saw/turb.h); disp may be NULL (nominal); trace may
- * be NULL. Fails (SAW_E_DOMAIN) only if the aero refuses a query; metrics are filled up
- * to the failure. Allocation-free. */
+ * be NULL. Fails only if the aero refuses a query (SAW_E_DOMAIN, SAW_E_NOCONV) or the
+ * options' stop flag was raised (SAW_E_INTR); metrics are filled up to the failure.
+ * Allocation-free. */
 int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersion *disp,
                 saw_sim_trace *trace, saw_sim_metrics *m, saw_error *err);
 
