@@ -790,7 +790,12 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
     return flags;
 }
 
-/* One instance per ISA; the loader picks one for the CPU it runs on (t->interp). */
+/* One instance per ISA; the loader picks one for the CPU it runs on (t->interp).
+ * No SLP vectorisation in them: it turned the four scalar reads of x[] into one 32-byte
+ * load, which cannot be store-forwarded from the caller's four scalar stores of x just
+ * before the call (the usual case): a stall that doubled the cost of locate(). The corner
+ * sums use explicit vector types and are unaffected. */
+#define INTERP_ATTR __attribute__((optimize("no-tree-slp-vectorize")))
 #define INTERP_BODY(KERNEL)                                                                   \
     double w[16];                                                                             \
     int flags;                                                                                \
@@ -800,20 +805,21 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
     KERNEL(t->data + base, t->off, w, out);                                                   \
     return finish(c, out, flags)
 
-static int interp_generic(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
+INTERP_ATTR static int interp_generic(const saw_table *t, saw_table_cursor *c, const double *x,
+                                      double *out)
 {
     INTERP_BODY(CORNER_SUM_4);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define SAW_TABLE_X86 1
-__attribute__((target("avx2"))) static int interp_avx2(const saw_table *t, saw_table_cursor *c,
+INTERP_ATTR __attribute__((target("avx2"))) static int interp_avx2(const saw_table *t, saw_table_cursor *c,
                                                        const double *x, double *out)
 {
     INTERP_BODY(CORNER_SUM_4);
 }
 
-__attribute__((target("avx512f"))) static int interp_avx512(const saw_table *t,
+INTERP_ATTR __attribute__((target("avx512f"))) static int interp_avx512(const saw_table *t,
                                                             saw_table_cursor *c,
                                                             const double *x, double *out)
 {
