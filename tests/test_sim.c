@@ -848,3 +848,25 @@ Test(sim, paper_aero_once_per_step_matches_per_stage)
     saw_scenario_free(&sc);
     saw_table_free(t);
 }
+
+Test(sim, stop_flag_ends_the_run_with_intr)
+{
+    saw_scenario sc;
+    saw_error err = {0};
+    cr_assert_eq(saw_scenario_parse(&sc, lin_text("te", 1e-3, 8, 0, 5.0, NULL), "s.ini", &err),
+                 SAW_OK, "%s", err.msg);
+    volatile sig_atomic_t flag = 0;
+    saw_sim_options o;
+    saw_sim_options_default(&o);
+    o.stop = &flag;
+    saw_sim *sim;
+    cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+    saw_sim_metrics m;
+    cr_expect_eq(saw_sim_run(sim, 1, 0, NULL, NULL, &m, &err), SAW_OK, "%s", err.msg);
+    cr_expect_eq(m.steps, 5000);
+    flag = 1;
+    cr_expect_eq(saw_sim_run(sim, 1, 0, NULL, NULL, &m, &err), SAW_E_INTR);
+    cr_expect(strstr(err.msg, "interrupted at t = 0.000 s"), "%s", err.msg);
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+}
