@@ -795,7 +795,11 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
  * load, which cannot be store-forwarded from the caller's four scalar stores of x just
  * before the call (the usual case): a stall that doubled the cost of locate(). The corner
  * sums use explicit vector types and are unaffected. */
+#if defined(__GNUC__) && !defined(__clang__)
 #define INTERP_ATTR __attribute__((optimize("no-tree-slp-vectorize")))
+#else
+#define INTERP_ATTR
+#endif
 #define INTERP_BODY(KERNEL)                                                                   \
     double w[16];                                                                             \
     int flags;                                                                                \
