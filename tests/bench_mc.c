@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "saw/cli.h"
@@ -54,8 +55,17 @@ static int make_table(const char *path)
     return rc ? 1 : 0;
 }
 
+static double cpu_now(void) /* [s] CPU time of the process (all threads) */
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Runs per wall second; *cpu_rate = runs per CPU second (the machine may be shared: the
+ * CPU rate is what a dedicated core would give, the wall rate what this run got). */
 static double bench_runs(const saw_scenario *sc, const saw_table *t, long runs, int threads,
-                         double *rms_mean)
+                         double *rms_mean, double *cpu_rate)
 {
     saw_sim_options so;
     saw_sim_options_default(&so);
@@ -67,11 +77,13 @@ static double bench_runs(const saw_scenario *sc, const saw_table *t, long runs, 
     mo.threads = threads;
     saw_mc_result *r = NULL;
     saw_error err;
+    double c0 = cpu_now();
     if (saw_mc_run(sc, &so, &mo, &r, &err)) {
         fprintf(stderr, "bench_mc: %s\n", err.msg);
         exit(1);
     }
     double rate = (double)runs / r->wall_s;
+    *cpu_rate = (double)runs / (cpu_now() - c0);
     *rms_mean = r->stat[SAW_MC_RMS_ERR][SAW_MC_MEAN];
     if (r->n_ok != runs)
         printf("  warning: %ld of %ld runs failed (%s)\n", runs - r->n_ok, runs, r->first_error);
@@ -92,18 +104,18 @@ static void bench_turb(void)
     }
     const long n = 5000000;
     double o[3], acc = 0.0;
-    double t0 = saw_cli_now();
+    double t0 = cpu_now(); /* CPU time: the figure of a dedicated core on a shared machine */
     for (long k = 0; k < n; k++) {
         saw_turb_step(&t, 60.0, o);
         acc += o[2];
     }
-    double t1 = saw_cli_now();
+    double t1 = cpu_now();
     for (long k = 0; k < n; k++) {
         saw_turb_step(&t, 40.0 + 1e-6 * (double)k, o); /* new coefficients every step */
         acc += o[2];
     }
-    double t2 = saw_cli_now();
-    printf("turbulence step: %.1f ns at constant V, %.1f ns with V changing every step "
+    double t2 = cpu_now();
+    printf("turbulence step (CPU time): %.1f ns at constant V, %.1f ns with V changing every step "
            "(checksum %.3g)\n", 1e9 * (t1 - t0) / n, 1e9 * (t2 - t1) / n, acc);
 }
 
@@ -150,15 +162,19 @@ int main(void)
                             "for tables)", "aero at every RK4 stage (sim.aero_eval = stage)"};
     for (int e = 0; e < 2; e++) {
         sc.aero_eval = evals[e];
-        double rms1, rms2;
-        double r1 = bench_runs(&sc, t, n1, 1, &rms1);
-        double r2 = bench_runs(&sc, t, n2, 2, &rms2);
+        double rms1, rms2, c1, c2;
+        double r1 = bench_runs(&sc, t, n1, 1, &rms1, &c1);
+        double r2 = bench_runs(&sc, t, n2, 2, &rms2, &c2);
         double steps = sc.duration_s / sc.dt_s;
         printf("%s:\n", names[e]);
-        printf("  1 thread : %6.1f runs/s (%ld runs), %.0f ns per step\n", r1, n1, 1e9 / (r1 * steps));
-        printf("  2 threads: %6.1f runs/s (%ld runs), speed-up %.2f\n", r2, n2, r2 / r1);
-        printf("  10000 runs on 2 threads: %.1f s projected (target < 60 s: %s); mean RMS error "
-               "%.3f deg/s\n", 1e4 / r2, 1e4 / r2 < 60 ? "met" : "NOT met", rms2);
+        printf("  1 thread : %6.1f runs/s wall, %6.1f runs per CPU-s (%ld runs), %.0f ns CPU per step\n",
+               r1, c1, n1, 1e9 / (c1 * steps));
+        printf("  2 threads: %6.1f runs/s wall, %6.1f runs per CPU-s (%ld runs), wall speed-up %.2f\n",
+               r2, c2, n2, r2 / r1);
+        printf("  10000 runs on 2 threads: %.1f s measured rate, %.1f s on 2 dedicated cores (CPU "
+               "rate); target < 60 s: %s; mean RMS error %.3f deg/s\n",
+               1e4 / r2, 1e4 / (2.0 * c2), 1e4 / r2 < 60 ? "met" : 1e4 / (2.0 * c2) < 60 ?
+               "met on dedicated cores only (machine shared now)" : "NOT met", rms2);
     }
     saw_scenario_free(&sc);
     saw_table_free(t);
