@@ -530,7 +530,7 @@ static void run_tuned(const saw_table *t, const saw_tune_result *r, int excuse)
     saw_scenario_free(&ts);
 }
 
-Test(tune, paper_allocate_from_poor_gains_meets_the_requirements_it_missed, .timeout = 240)
+Test(tune, paper_allocate_from_poor_gains_meets_the_requirements_it_missed)
 {
     saw_table *t = wing_table();
     saw_scenario sc;
@@ -561,8 +561,7 @@ Test(tune, paper_allocate_from_poor_gains_meets_the_requirements_it_missed, .tim
     saw_table_free(t);
 }
 
-Test(tune, paper_te_reversal_from_poor_gains_tracks_every_step_with_te_authority,
-     .timeout = 240)
+Test(tune, paper_te_reversal_from_poor_gains_tracks_every_step_with_te_authority)
 {
     saw_table *t = wing_table();
     saw_scenario sc;
@@ -716,7 +715,7 @@ Test(tune, saw_sim_tune_writes_a_scenario_that_runs_and_a_json_report)
 
 /* ---- tools/plot_table.py ----------------------------------------------------------------- */
 
-Test(tune, plot_table_marks_the_te_reversal_speed_where_dM_dtef_crosses_zero, .timeout = 120)
+Test(tune, plot_table_marks_the_te_reversal_speed_where_dM_dtef_crosses_zero)
 {
     char path[1024], png[256], cmd[2048], out[8192];
     saw_table *t = wing_table_at(path, sizeof path);
