@@ -479,6 +479,9 @@ typedef struct hold {
     double ug, wg, pg;           /* gusts */
     double bte, ble;             /* [1/s^2] current effectiveness (tables, state) */
     double tau, ixx;             /* dispersed actuator lag, inertia */
+    double inv_tau, inv_ixx;     /* their reciprocals (0 for ideal actuators) */
+    double inv_tau_d, inv_tt;    /* 1/tau_d_s, 1/tt_s: no division in the derivative */
+    double inv_Ixx_nom;          /* 1 / nominal I_xx (the strategies' effectiveness) */
     double cs, ds;               /* dispersion scales of control moment and damping */
     saw_sim_wing_in base_in[2];  /* per-step aero: linearization point */
     saw_sim_wing_out base[2];
@@ -562,7 +565,7 @@ static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, d
 
     /* PID, derivative filtered: xf' = (y - xf)/tau_d, dy/dt ~ (y - xf)/tau_d */
     double y = sc->deriv_on == SAW_DERIV_ERROR ? e : p;
-    double ydot = (y - x[X_F]) / sc->tau_d_s;
+    double ydot = (y - x[X_F]) * h->inv_tau_d;
     double D = sc->deriv_on == SAW_DERIV_ERROR ? sc->kd * ydot : -sc->kd * ydot;
     double v = sc->kp_per_s * e + x[X_I] + D;
 
@@ -604,11 +607,11 @@ static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, d
     if (sc->ki_per_s2 == 0) /* no integral action: nothing to wind up or unwind */
         Idot = 0;
     else if (sc->antiwindup == SAW_AW_BACKCALC)
-        Idot += (vach - v) / sc->tt_s;
+        Idot += (vach - v) * h->inv_tt;
     else if (sc->antiwindup == SAW_AW_CLAMP && vach != v && Idot * v > 0)
         Idot = 0;
     dx[X_I] = Idot;
-    dx[X_F] = (y - x[X_F]) / sc->tau_d_s;
+    dx[X_F] = ydot;
 
     /* actuators: command per surface (left +d, right -d), lag + rate limit */
     ax->cmd[0] = clampd(dte, sc->te_min_rad, sc->te_max_rad);
@@ -618,7 +621,7 @@ static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, d
     for (int i = 0; i < 4; i++) {
         if (h->tau > 0) {
             ax->defl[i] = x[X_TEL + i];
-            double rate = (ax->cmd[i] - ax->defl[i]) / h->tau;
+            double rate = (ax->cmd[i] - ax->defl[i]) * h->inv_tau;
             dx[X_TEL + i] = clampd(rate, -sc->act_rate_rad_s, sc->act_rate_rad_s);
         } else {
             ax->defl[i] = ax->cmd[i];
@@ -659,11 +662,11 @@ static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, d
         Mw[w] = h->cs * (o[w].M_Nm - damp) + h->ds * damp;
     }
     ax->L_Nm = Mw[SAW_SIM_LEFT] - Mw[SAW_SIM_RIGHT];
-    ax->bte_w = (o[0].dM_dtef + o[1].dM_dtef) / s->Ixx_kgm2;
-    ax->ble_w = (o[0].dM_dlef + o[1].dM_dlef) / s->Ixx_kgm2;
+    ax->bte_w = (o[0].dM_dtef + o[1].dM_dtef) * h->inv_Ixx_nom;
+    ax->ble_w = (o[0].dM_dlef + o[1].dM_dlef) * h->inv_Ixx_nom;
 
     /* roll dynamics, eq. (4)/(6)-(7): Ixx p' = L (+ Ixz r' and the beta, r terms) */
-    double pdot = ax->L_Nm / h->ixx;
+    double pdot = ax->L_Nm * h->inv_ixx;
     if (sc->lat_enabled) {
         double beta = x[X_BETA], r = x[X_R];
         double rdot = sc->N_beta_per_s2 * beta + sc->N_r_per_s * r + sc->N_p_per_s * p;
@@ -789,6 +792,11 @@ int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersio
     memset(&h, 0, sizeof h);
     h.tau = sc->act_tau_s * disp->act_tau_scale;
     h.ixx = s->Ixx_kgm2 * disp->ixx_scale;
+    h.inv_tau = h.tau > 0 ? 1 / h.tau : 0;
+    h.inv_ixx = 1 / h.ixx;
+    h.inv_tau_d = 1 / sc->tau_d_s;
+    h.inv_tt = 1 / sc->tt_s;
+    h.inv_Ixx_nom = 1 / s->Ixx_kgm2;
     h.cs = disp->ctrl_scale;
     h.ds = disp->damp_scale;
     double x[NX] = {0}, xt[NX], k1[NX], k2[NX], k3[NX], k4[NX];

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "saw/cli.h"
@@ -73,21 +74,35 @@ static int get_table(saw_table **t, saw_error *err, char *which, size_t n)
     return saw_table_load(t, path, NULL, err);
 }
 
-/* Best wall time [s] of reps runs of sim. */
-static double best_run(saw_sim *sim, int reps, saw_sim_metrics *m, saw_error *err, int *rc)
+static double cpu_now(void)
 {
-    double best = INFINITY;
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* Best wall time [s] of reps runs of sim; *cpu_best: best thread CPU time [s] (what the
+ * run costs when the machine is shared: other processes stretch the wall time only). */
+static double best_run2(saw_sim *sim, int reps, saw_sim_metrics *m, saw_error *err, int *rc,
+                        double *cpu_best)
+{
+    double best = INFINITY, cbest = INFINITY;
     for (int r = 0; r < reps; r++) {
-        double t0 = saw_cli_now();
+        double t0 = saw_cli_now(), c0 = cpu_now();
         *rc = saw_sim_run(sim, 1, 0, NULL, NULL, m, err);
-        double dt = saw_cli_now() - t0;
+        double dt = saw_cli_now() - t0, dc = cpu_now() - c0;
         if (*rc)
             return NAN;
         if (dt < best)
             best = dt;
+        if (dc < cbest)
+            cbest = dc;
     }
+    if (cpu_best)
+        *cpu_best = cbest;
     return best;
 }
+
 
 int main(void)
 {
@@ -117,14 +132,14 @@ int main(void)
         if (saw_sim_create(&sim, &sc4, &o, &err))
             return die(&err);
         double tc = saw_cli_now() - t0;
-        double best = best_run(sim, 15, &m, &err, &rc);
+        double cpu;
+        double best = best_run2(sim, 15, &m, &err, &rc, &cpu);
         if (rc)
             return die(&err);
-        printf("paper run (50 s, dt 1 ms, %s, aero per RK4 stage): %.2f ms best of 15 "
-               "(8 lookups per step), %.1f ns per step, %.1f ns per lookup; create "
-               "(trim curve) %.2f ms\n",
-               strat[k], 1e3 * best, 1e9 * best / m.steps,
-               1e9 * best / (double)m.lookups, 1e3 * tc);
+        printf("paper run (50 s, dt 1 ms, %s, aero per RK4 stage): wall %.2f ms, CPU %.2f ms "
+               "best of 15 (8 lookups per step), %.1f ns CPU per step; create (trim curve) "
+               "%.2f ms\n",
+               strat[k], 1e3 * best, 1e3 * cpu, 1e9 * cpu / m.steps, 1e3 * tc);
         saw_sim_free(sim);
     }
     /* aero once per step with its sensitivities */
@@ -137,12 +152,14 @@ int main(void)
         saw_sim *sim;
         if (saw_sim_create(&sim, &sc1, &o, &err))
             return die(&err);
-        double best = best_run(sim, 15, &m, &err, &rc);
+        double cpu;
+        double best = best_run2(sim, 15, &m, &err, &rc, &cpu);
         if (rc)
             return die(&err);
-        printf("paper run (50 s, dt 1 ms, allocate, aero once per step = the default): %.2f ms "
-               "best of 15 (target <= 20 ms), %.1f ns per step (%llu lookups)\n",
-               1e3 * best, 1e9 * best / m.steps, (unsigned long long)m.lookups);
+        printf("paper run (50 s, dt 1 ms, allocate, aero once per step = the default): wall "
+               "%.2f ms, CPU %.2f ms best of 15 (target <= 20 ms), %.1f ns CPU per closed-loop "
+               "step (%llu lookups)\n",
+               1e3 * best, 1e3 * cpu, 1e9 * cpu / m.steps, (unsigned long long)m.lookups);
         saw_sim_free(sim);
     }
 
@@ -160,7 +177,7 @@ int main(void)
     saw_wing w;
     if (saw_config_load(&w, "tables/default.ini", &err))
         return die(&err);
-    double tt, td;
+    double tt, td, ct, cd;
     uint64_t nsolve = 0;
     {
         saw_sim_options o;
@@ -169,7 +186,7 @@ int main(void)
         saw_sim *sim;
         if (saw_sim_create(&sim, &ss, &o, &err))
             return die(&err);
-        tt = best_run(sim, 50, &m, &err, &rc);
+        tt = best_run2(sim, 50, &m, &err, &rc, &ct);
         if (rc)
             return die(&err);
         saw_sim_free(sim);
@@ -186,16 +203,18 @@ int main(void)
         saw_sim *sim;
         if (saw_sim_create(&sim, &ss, &o, &err))
             return die(&err);
-        td = best_run(sim, 1, &m, &err, &rc);
+        td = best_run2(sim, 1, &m, &err, &rc, &cd);
         if (rc)
             return die(&err);
         nsolve = saw_direct_solves(d, NULL);
         saw_sim_free(sim);
         saw_direct_free(d);
     }
-    printf("short run (2 s, dt 10 ms, aero once per step): table %.3f ms, direct %.1f ms "
-           "(%llu solves, %.2f ms per solve): table is %.0fx faster\n",
-           1e3 * tt, 1e3 * td, (unsigned long long)nsolve, 1e3 * td / (double)nsolve, td / tt);
+    printf("short run (2 s, dt 10 ms, aero once per step): table wall %.3f ms (CPU %.3f), "
+           "direct wall %.1f ms (CPU %.1f; %llu solves, %.2f ms CPU per solve): the table is "
+           "%.0fx faster (CPU)\n",
+           1e3 * tt, 1e3 * ct, 1e3 * td, 1e3 * cd, (unsigned long long)nsolve,
+           1e3 * cd / (double)nsolve, cd / ct);
     saw_config_free(&w);
     saw_scenario_free(&ss);
     saw_scenario_free(&sc);
