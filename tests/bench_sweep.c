@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "saw/cli.h"
@@ -17,8 +18,16 @@ typedef struct figures {
     double wall_s, solve_s, write_s, stage[SAW_SWEEP_NSTAGES];
     double section_s, assembly_s, factor_s; /* summed over threads */
     double mean_iter;
+    double cpu_s; /* [s] process CPU time of the run (all threads) */
     long points, bad;
 } figures;
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static int sweep(const saw_wing *w, int threads, int warm, int shared, int write, figures *f)
 {
@@ -30,6 +39,7 @@ static int sweep(const saw_wing *w, int threads, int warm, int shared, int write
     o.timing = 1;
     saw_sweep_result r;
     saw_error e;
+    double c0 = cpu_now();
     if (saw_sweep_run(w, &o, &r, &e) != SAW_OK) {
         fprintf(stderr, "bench_sweep: %s\n", e.msg);
         return 1;
@@ -44,7 +54,9 @@ static int sweep(const saw_wing *w, int threads, int warm, int shared, int write
         }
         remove(path);
     }
+    double c1 = cpu_now();
     memset(f, 0, sizeof *f);
+    f->cpu_s = c1 - c0;
     for (int s = 0; s < SAW_SWEEP_NSTAGES; s++)
         f->stage[s] = r.stage_s[s];
     f->wall_s = r.wall_time_s + r.stage_s[SAW_SWEEP_STAGE_WRITE];
@@ -71,9 +83,16 @@ static void print(const char *label, const figures *f)
            100 * f->stage[SAW_SWEEP_STAGE_WRITE] / w);
 }
 
+/* CPU time over wall time: ~threads when the cores were ours, less when shared. */
+static double busy(const figures *f) { return f->cpu_s / f->wall_s; }
+
 int main(void)
 {
-    printf("bench_sweep: %ld cores online\n", sysconf(_SC_NPROCESSORS_ONLN));
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    printf("bench_sweep: %ld cores online, load average %.2f (other jobs on the cores distort "
+           "the speedup: see the cores-busy figures)\n",
+           sysconf(_SC_NPROCESSORS_ONLN), load[0]);
     saw_wing w;
     saw_error e;
     if (saw_config_load(&w, "tables/default.ini", &e) != SAW_OK) {
@@ -91,6 +110,9 @@ int main(void)
     print("2 threads", &f2);
     printf("speedup with 2 threads: %.2f (target >= 1.8); 2-thread wall %.2f s (target < 30 s)\n",
            f1.wall_s / f2.wall_s, f2.wall_s);
+    printf("cores busy (CPU time / wall): %.2f with 1 thread, %.2f with 2; CPU-time ratio "
+           "2-thread/1-thread %.2f (1.0 = no parallel overhead)\n",
+           busy(&f1), busy(&f2), f2.cpu_s / f1.cpu_s);
     double cpu = f1.section_s + f1.assembly_s + f1.factor_s;
     printf("inside the 1-thread solves (aero timing): section loads %.1f%%, assembly %.1f%%, "
            "LU factor/solve %.1f%% of %.2f s timed\n",

@@ -55,7 +55,11 @@ static double memory_latency_ns(size_t bytes)
 
 int main(void)
 {
-    printf("bench_table: %ld cores online\n", sysconf(_SC_NPROCESSORS_ONLN));
+    double load[3] = {0, 0, 0};
+    getloadavg(load, 3);
+    printf("bench_table: %ld cores online, load average %.2f (other jobs inflate every "
+           "figure, the memory latency most)\n",
+           sysconf(_SC_NPROCESSORS_ONLN), load[0]);
     enum { NT = 21, NL = 11, NA = 15, NV = 41 };
     static double at[NT], al[NL], aa[NA], av[NV];
     for (int i = 0; i < NT; i++)
