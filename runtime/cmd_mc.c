@@ -73,12 +73,12 @@ static void json_str(FILE *f, const char *s)
     fputc('"', f);
 }
 
+/* JSON has no infinity or NaN: both print as null (an infinite settling statistic means a
+ * reference step never settled; untracked_windows counts those). */
 static void json_num(FILE *f, double v)
 {
     if (isfinite(v))
         fprintf(f, "%.10g", v);
-    else if (isinf(v) && v > 0)
-        fputs("\"inf\"", f); /* JSON has no infinity: a settling time that never came */
     else
         fputs("null", f);
 }
