@@ -149,6 +149,12 @@ Test(validate, lift_and_rolling_moment_within_half_percent_of_range_at_1000_poin
     cr_expect(lift < 0.005, "lift: max error %.4f %% of range", 100 * lift);
     cr_expect(M < 0.005, "rolling moment: max error %.4f %% of range", 100 * M);
     cr_expect(json_get(js, "lift", "range") > 0);
+    /* the worst point carries the values whose difference is the max error */
+    double wd = json_get(js, "rolling_moment", "direct"), wt = json_get(js, "rolling_moment", "table");
+    double ma = json_get(js, "rolling_moment", "max_abs");
+    cr_expect_float_eq(fabs(wd - wt), ma, 1e-9 * (fabs(wd) + 1.0), "worst %g vs %g, max_abs %g", wd, wt, ma);
+    double wa = json_get(js, "rolling_moment", "alpha_deg");
+    cr_expect(wa > -90 && wa < 90);
     cr_expect_eq(json_get(js, NULL, "pass"), 1);
 
     /* The same points on one thread give the same errors (only timings differ). */
