@@ -32,7 +32,8 @@ int saw_direct_create(saw_direct **out, const saw_wing *wing, saw_sim_aero *aero
                       saw_error *err);
 void saw_direct_free(saw_direct *d); /* NULL-safe */
 
-/* Solves done and total solver iterations since create (for benchmarks and reports). */
+/* Solves done and total solver iterations since the last run started (saw_sim_run resets
+ * the provider's counters; for benchmarks and reports). */
 uint64_t saw_direct_solves(const saw_direct *d, uint64_t *iterations);
 
 #endif
