@@ -4,7 +4,9 @@
 #include "saw/cli.h"
 
 #include <errno.h>
+#include <hdf5.h>
 #include <limits.h>
+#include <signal.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +20,48 @@ void saw_cli_init(void)
 {
     if (openblas_set_num_threads)
         openblas_set_num_threads(1);
+    /* No HDF5 clean-up at exit: after a failed write (file-size limit, disk full) the
+     * library keeps the unclosable file open, and its atexit handler (HDF5 1.10
+     * H5_term_library -> H5F__close_cb) then crashes on it: SIGSEGV instead of exit 1.
+     * The programs close every file they write; nothing is lost. Must precede any other
+     * HDF5 call (it is a no-op after). */
+    H5dont_atexit();
+}
+
+/* Signal-handler state: a process-wide thing by nature (one handler per signal), set once
+ * by the command before any thread exists, read only by the handler. */
+static char intr_msg[1400];
+static size_t intr_len;
+static char intr_tmp[1100];
+
+static void on_interrupt(int sig)
+{
+    (void)sig;
+    if (intr_tmp[0])
+        unlink(intr_tmp);
+    ssize_t w = write(2, intr_msg, intr_len);
+    (void)w;
+    _exit(1);
+}
+
+void saw_cli_interrupt_exit(const char *cmd, const char *out_path)
+{
+    intr_tmp[0] = '\0';
+    if (out_path) {
+        snprintf(intr_tmp, sizeof intr_tmp, "%s.tmp.%ld", out_path, (long)getpid());
+        snprintf(intr_msg, sizeof intr_msg,
+                 "%s: interrupted; %s not written (an earlier file is left untouched)\n", cmd,
+                 out_path);
+    } else {
+        snprintf(intr_msg, sizeof intr_msg, "%s: interrupted\n", cmd);
+    }
+    intr_len = strlen(intr_msg);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_interrupt;
+    sigfillset(&sa.sa_mask); /* one handler at a time */
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
 }
 
 int saw_cli_double(const char *flag, const char *s, double *out, saw_error *err)

@@ -33,4 +33,14 @@ void saw_cli_out_abort(saw_cli_out *o);
 double saw_cli_now(void); /* [s] monotonic clock */
 void saw_cli_progress(long done, long total, double t0, int quiet);
 
+/* Added for issue 9 (reliability); declarations only appended below this line. */
+
+/* For commands that compute first and write one output at the end (saw-sim run, mc):
+ * SIGINT / SIGTERM remove "<out_path>.tmp.<pid>" if it exists, print
+ * "<cmd>: interrupted; <out_path> not written (an earlier file is left untouched)" on
+ * stderr and _exit(1) -- all async-signal-safe, and without HDF5's exit handlers, which
+ * may touch a half-written file. The default action would kill the process silently (and
+ * could leave the temporary behind). out_path may be NULL. Call once, after parsing. */
+void saw_cli_interrupt_exit(const char *cmd, const char *out_path);
+
 #endif
