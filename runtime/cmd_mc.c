@@ -207,6 +207,7 @@ int saw_sim_cmd_mc(int argc, char **argv)
         return usage_error("--scenario: required");
     if (!out_path)
         return usage_error("-o: an output file is required");
+    saw_cli_interrupt_exit(NAME, out_path);
 
     saw_scenario sc;
     int rc = saw_scenario_load(&sc, scn_path, &err);

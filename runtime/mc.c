@@ -508,6 +508,7 @@ int saw_mc_write_h5(const saw_mc_result *r, const saw_mc_meta *meta, const char 
     w.file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     if (w.file < 0) {
         H5Eset_auto2(H5E_DEFAULT, fn, fn_data);
+        remove(tmp); /* H5Fcreate may fail after creating it (e.g. no space for the superblock) */
         return saw_error_set(err, SAW_E_IO, "%s: cannot create the HDF5 file", tmp);
     }
     w.ocpl_d = H5Pcreate(H5P_DATASET_CREATE);
