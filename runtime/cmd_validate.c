@@ -25,6 +25,7 @@
  */
 #include <Random123/philox.h>
 #include <getopt.h>
+#include <errno.h>
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -355,6 +356,7 @@ int saw_sim_cmd_validate(int argc, char **argv)
         return usage("--tables: required");
     if ((dt > 0 || duration > 0 || strategy >= 0) && !scn_path)
         return usage("--dt, --duration and --strategy need --scenario");
+    saw_cli_interrupt_exit(NAME, NULL); /* Ctrl-C: one line, exit 1 (issue 9) */
     if (pairs < 0)
         pairs = points < DEFAULT_PAIRS ? points : DEFAULT_PAIRS;
     if (pairs > points) {
@@ -653,6 +655,11 @@ int saw_sim_cmd_validate(int argc, char **argv)
     if (solver_errors)
         fprintf(stderr, NAME ": %d direct solves failed with an error\n", solver_errors);
     status = fail || solver_errors ? 1 : 0;
+    /* the report is the result: one that did not reach stdout (disk full) is a failure */
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, NAME ": stdout: cannot write the report: %s\n", strerror(errno));
+        status = 1;
+    }
 
 done:
     if (solvers)
