@@ -93,8 +93,19 @@ void saw_sweep_record(const saw_aero_result *r, double speed_m_s, double rho_kg_
 static herr_t h5_walk_first(unsigned n, const H5E_error2_t *e, void *ctx)
 {
     char *buf = ctx;
-    if (n == 0 && e->desc)
-        snprintf(buf, 160, "%s", e->desc);
+    if (n != 0 || !e->desc)
+        return 0;
+    /* The low-level I/O messages span lines ("file write failed: time = ...,\n filename =
+     * ..., errno = 27, error message = 'File too large', ..."): keep the head and the
+     * system's reason, so the program's error stays one line. */
+    const char *d = e->desc, *why = strstr(d, "error message = '");
+    int head = (int)strcspn(d, ":\n");
+    if (why) {
+        why += strlen("error message = '");
+        snprintf(buf, 160, "%.*s: %.*s", head, d, (int)strcspn(why, "'\n"), why);
+    } else {
+        snprintf(buf, 160, "%.*s", (int)strcspn(d, "\n"), d);
+    }
     return 0;
 }
 
@@ -340,8 +351,10 @@ int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *dat
     w.file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     if (w.file < 0) {
         int e = errno;
-        return saw_error_set(err, SAW_E_IO, "%s: cannot create: %s (%s)", tmp, h5_reason(w.why),
-                             strerror(e));
+        rc = saw_error_set(err, SAW_E_IO, "%s: cannot create: %s (%s)", tmp, h5_reason(w.why),
+                           strerror(e));
+        remove(tmp); /* H5Fcreate may fail after creating it (e.g. no space for the superblock) */
+        return rc;
     }
     rc = write_body(&w, path, g, data, status, iterations, a, err);
     for (int k = 0; k < SAW_TABLE_NAXES; k++)
