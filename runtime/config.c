@@ -318,7 +318,9 @@ static int on_pair(void *user, const char *section, const char *name, const char
                    line, name, section, known);
         return 1;
     }
-    if (P->r[id].line > 0) {
+    /* val too: when libinih splits an over-long line its events outrun pass 1's (line 0
+     * here, already an error) and a repeated key must not leak the first value. */
+    if (P->r[id].line > 0 || P->r[id].val) {
         note_error(P, line, SAW_E_INVAL, "%s:%d: %s: duplicate key (first given on line %d)",
                    P->name, line, name, P->r[id].line);
         return 1;
