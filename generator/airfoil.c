@@ -496,6 +496,19 @@ static int load_dat(saw_airfoil *af, const char *path, saw_error *err)
         snprintf(af->name, sizeof af->name, "%.*s", (int)sizeof af->name - 1, base ? base + 1 : path);
     }
     normalise(af);
+    /* The chord frame takes the LE as the node farthest from the TE, so one stray node (a
+     * typo such as "0.99726 10.001644") becomes the "LE" and collapses the rest of the
+     * contour; the contour actually used must pass the checks in that frame too. */
+    rc = saw_airfoil_check(af->n, af->x, af->y, ln, path, err);
+    if (rc) {
+        if (err) {
+            size_t l = strlen(err->msg);
+            snprintf(err->msg + l, sizeof err->msg - l,
+                     " (in the chord frame: LE = the node farthest from the TE)");
+        }
+        saw_airfoil_free(af);
+        goto done;
+    }
 done:
     fclose(fp);
     free(x);
@@ -786,6 +799,15 @@ int saw_airfoil_repanel_fixed(const saw_airfoil *in, int n_nodes, const double *
         out->x[0] = in->x[0], out->y[0] = in->y[0];
         out->x[n_nodes - 1] = in->x[in->n - 1], out->y[n_nodes - 1] = in->y[in->n - 1];
         memcpy(out->name, in->name, sizeof out->name);
+        /* a degenerate contour (nodes ~1e-30 c apart) overflows the spline: refuse it
+         * rather than hand NaN geometry to the panel method */
+        for (int k = 0; k < n_nodes && rc == SAW_OK; k++)
+            if (!isfinite(out->x[k]) || !isfinite(out->y[k])) {
+                rc = saw_error_set(err, SAW_E_INVAL, "%s: re-panelling gave a non-finite node "
+                                   "(degenerate contour: nodes almost on top of each other)",
+                                   in->name);
+                saw_airfoil_free(out);
+            }
     }
     free(s);
     spline_free(&sp);
