@@ -744,9 +744,15 @@ static int check_point(const saw_aero_model *m, const saw_aero_point *pt, saw_er
     const saw_wing *w = &m->wing;
     if (!pt)
         return saw_error_set(err, SAW_E_INVAL, "aero solve: no point");
-    if (!isfinite(pt->tef_deg) || !isfinite(pt->lef_deg) || !isfinite(pt->alpha_deg) ||
-        !isfinite(pt->speed_m_s) || !isfinite(pt->p_rad_s) || !isfinite(pt->wg_m_s))
-        return saw_error_set(err, SAW_E_DOMAIN, "aero solve: point has a non-finite value");
+    /* name the input a NaN / Inf came in by (issue 9: refused with its origin) */
+    const double in[6] = {pt->tef_deg, pt->lef_deg, pt->alpha_deg, pt->speed_m_s, pt->p_rad_s,
+                          pt->wg_m_s};
+    static const char *const in_name[6] = {"tef_deg", "lef_deg", "alpha_deg", "speed_m_s",
+                                           "p_rad_s", "wg_m_s"};
+    for (int k = 0; k < 6; k++)
+        if (!isfinite(in[k]))
+            return saw_error_set(err, SAW_E_DOMAIN, "aero solve: %s = %g: must be finite",
+                                 in_name[k], in[k]);
     if (!(pt->speed_m_s > 0))
         return saw_error_set(err, SAW_E_DOMAIN, "aero solve: speed_m_s must be > 0, got %g",
                              pt->speed_m_s);
