@@ -130,7 +130,7 @@ VG_BUILD     ?= build/valgrind
 .PHONY: fuzz fuzz-bins valgrind
 
 fuzz: all
-	$(MAKE) BUILD=$(FUZZ_BUILD) CC=clang OPT="-O1 -g -fno-omit-frame-pointer" \
+	$(MAKE) BUILD=$(FUZZ_BUILD) CC=clang OPT="-O1 -g -fno-omit-frame-pointer -Wno-unknown-attributes" \
 	  SAN="-fsanitize=fuzzer-no-link $(FUZZ_SAN)" fuzz-bins
 	sh tools/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(abspath $(BUILD))/saw-gen $(FUZZ_TARGETS)
 

@@ -7,9 +7,11 @@
 # (the working corpus libFuzzer adds new inputs to; kept between runs) and the committed
 # seeds tests/fuzz/corpus/<t> (read only). The table target also gets a freshly generated
 # tiny table (tests/fuzz/tiny.ini through SAW_GEN sweep) so its seed always has the current
-# schema. A finding (crash, hang > 10 s, leak, ASan/UBSan report, > 2 GB) stops that target;
-# the input is saved as FUZZ_BUILD/findings/<t>/crash-... and the script exits 1 after
-# running the others. Prints executions per target.
+# schema. A finding (crash, hang > 10 s, leak, ASan/UBSan report, > 2 GB) in saw's code stops
+# that target; the input is saved as FUZZ_BUILD/findings/<t>/crash-... and the script exits
+# 1 after running the others. A finding inside libhdf5 itself (HDF5 1.10 is not robust to
+# corrupt files) is counted and reported but does not fail the run (tests/fuzz/README.md).
+# Prints executions per target.
 set -u
 [ $# -ge 4 ] || { echo "usage: fuzz.sh FUZZ_BUILD SECONDS SAW_GEN TARGET..." >&2; exit 2; }
 B=$1 SECS=$2 GEN=$3
@@ -46,22 +48,51 @@ for t in "$@"; do
     [ -f "tests/fuzz/$t.dict" ] && dict="-dict=tests/fuzz/$t.dict"
     log=$B/fuzz_$t.log
     echo "== fuzz_$t: ${SECS}s"
-    # -fork would hide the exec count; one process, stop at the first finding.
-    "$bin" -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 -max_len=$maxlen \
-        -print_final_stats=1 -artifact_prefix="$B/findings/$t/" $dict \
-        "$B/corpus/$t" "tests/fuzz/corpus/$t" $extra >"$log" 2>&1
-    rc=$?
-    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    # One process (-fork would hide the exec count), restarted after a finding that lies
+    # inside libhdf5 (see below) until the time is used up; any other finding stops it.
+    left=$SECS execs=0 hdf5=0 found=0
+    : >"$log"
+    while [ "$left" -gt 0 ]; do
+        t0=$(date +%s)
+        "$bin" -max_total_time="$left" -timeout=10 -rss_limit_mb=2048 -max_len=$maxlen \
+            -print_final_stats=1 -artifact_prefix="$B/findings/$t/" $dict \
+            "$B/corpus/$t" "tests/fuzz/corpus/$t" $extra >"$log.run" 2>&1
+        rc=$?
+        cat "$log.run" >>"$log"
+        n=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log.run" | tail -1)
+        execs=$((execs + ${n:-0}))
+        left=$((left - ($(date +%s) - t0)))
+        [ $rc -eq 0 ] && break
+        # A finding whose innermost frame (past sanitizer interceptors such as memcpy) is in
+        # libhdf5 is a bug of the HDF5 library on a corrupt file, not of saw: counted,
+        # kept under findings/<t>/hdf5/, documented in tests/fuzz/README.md.
+        top=$(sed -n '/ERROR: AddressSanitizer\|runtime error\|ERROR: LeakSanitizer/,$p' "$log.run" |
+              grep -E '^ *#[0-9]+ ' | grep -vE '__interceptor_|__asan_|__sanitizer|__ubsan|in (mem(cpy|move|set|cmp)|str[a-z]*) ' |
+              head -1)
+        art=$(sed -n 's/.*Test unit written to //p' "$log.run" | tail -1)
+        if echo "$top" | grep -q 'libhdf5'; then
+            hdf5=$((hdf5 + 1))
+            mkdir -p "$B/findings/$t/hdf5"
+            [ -n "$art" ] && [ -f "$art" ] && mv "$art" "$B/findings/$t/hdf5/"
+            echo "fuzz_$t: inside libhdf5 (not saw's code): $(echo "$top" | sed 's/^ *//' | cut -c1-120)"
+            continue
+        fi
+        found=1
+        break
+    done
+    rm -f "$log.run"
     cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1)
-    if [ $rc -ne 0 ]; then
+    extra_note=""
+    [ $hdf5 -gt 0 ] && extra_note=", $hdf5 inside libhdf5 (kept in $B/findings/$t/hdf5)"
+    if [ $found -ne 0 ]; then
         fail=1
-        echo "fuzz_$t: FINDING (exit $rc) after ${execs:-?} executions; log $log:"
-        grep -E 'ERROR|SUMMARY|runtime error|Test unit written' "$log" | head -8
+        echo "fuzz_$t: FINDING after $execs executions; log $log:"
+        grep -E 'ERROR|SUMMARY|runtime error|Test unit written' "$log" | tail -8
         summary="$summary
-  fuzz_$t: FINDING after ${execs:-?} executions"
+  fuzz_$t: FINDING after $execs executions$extra_note"
     else
         summary="$summary
-  fuzz_$t: ${execs:-?} executions in ${SECS} s, $cov, no finding"
+  fuzz_$t: $execs executions in ${SECS} s, $cov, no finding in saw$extra_note"
     fi
 done
 echo "fuzz summary:$summary"

@@ -6,6 +6,9 @@
  * file read by the C library); fuzz_file puts the bytes into an anonymous in-memory file
  * (memfd, no disk I/O, nothing to clean up) and names it by /proc/self/fd/N so that the
  * path-taking loaders read exactly those bytes through their ordinary code path.
+ * HDF5 resolves the real path of what it opens, which a memfd does not have
+ * ("/memfd:... (deleted)"), so fuzz_tmpfs_file writes a named file on tmpfs (/dev/shm,
+ * memory too; /tmp if absent) instead, removed at exit.
  */
 #ifndef SAW_FUZZ_COMMON_H
 #define SAW_FUZZ_COMMON_H
@@ -47,6 +50,30 @@ static inline const char *fuzz_file(const uint8_t *data, size_t size)
         abort();
     }
     return path;
+}
+
+static char fuzz_tmpfs_path[128];
+
+static inline void fuzz_tmpfs_remove(void)
+{
+    if (fuzz_tmpfs_path[0])
+        unlink(fuzz_tmpfs_path);
+}
+
+static inline const char *fuzz_tmpfs_file(const uint8_t *data, size_t size)
+{
+    if (!fuzz_tmpfs_path[0]) {
+        const char *dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+        snprintf(fuzz_tmpfs_path, sizeof fuzz_tmpfs_path, "%s/saw-fuzz-%ld.h5", dir,
+                 (long)getpid());
+        atexit(fuzz_tmpfs_remove);
+    }
+    FILE *fp = fopen(fuzz_tmpfs_path, "wb");
+    if (!fp || fwrite(data, 1, size, fp) != size || fclose(fp) != 0) {
+        perror(fuzz_tmpfs_path);
+        abort();
+    }
+    return fuzz_tmpfs_path;
 }
 
 #endif

@@ -2,7 +2,8 @@
  * fuzz_table.c -- libFuzzer target: the HDF5 table loader (saw_table_load) on mutated
  * copies of a real small table (corpus/table/, made by `saw-gen sweep`; see README). A
  * table that loads is then queried inside, at the edges of and outside its grid, and its
- * attributes read: everything the loader accepted must be safe to use.
+ * attributes read: everything the loader accepted must be safe to use. The input goes to a
+ * tmpfs file (HDF5 cannot open a memfd, see fuzz_common.h).
  */
 #include "fuzz_common.h"
 
@@ -12,7 +13,7 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_file(data, size);
+    const char *path = fuzz_tmpfs_file(data, size);
     saw_table *t = NULL;
     saw_error err = {0};
     if (saw_table_load(&t, path, NULL, &err) != SAW_OK) {
