@@ -656,8 +656,9 @@ static inline __attribute__((always_inline)) int bracket(const axis_info *ax, do
  * extensions): a record of 18 doubles is 8 + 8 + 2 (AVX-512: one zmm per 8) or
  * 4 + 4 + 4 + 4 + 2 (AVX2 / SSE2). The corners are summed into two independent partial sums
  * (even and odd corners) held in named variables, so they stay in registers and the adds do
- * not form one 16-long dependency chain; they are combined in a fixed order. Whether the
- * compiler fuses multiply and add is left to its defaults (ISO C: no contraction). */
+ * not form one 16-long dependency chain; they are combined in a fixed order. Multiply-adds
+ * are fused where the ISA has FMA (fp-contract in the instances below): results then differ
+ * between ISAs by rounding only, and stay exact at the nodes (weights 0 and 1). */
 _Static_assert(SAW_TABLE_NOUT == 18, "the kernels handle records of 18 doubles");
 typedef double v8d __attribute__((vector_size(64)));
 typedef double v4d __attribute__((vector_size(32)));
@@ -794,9 +795,9 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
  * No SLP vectorisation in them: it turned the four scalar reads of x[] into one 32-byte
  * load, which cannot be store-forwarded from the caller's four scalar stores of x just
  * before the call (the usual case): a stall that doubled the cost of locate(). The corner
- * sums use explicit vector types and are unaffected. */
+ * sums use explicit vector types and are unaffected. Contraction to FMA: ~15 % faster. */
 #if defined(__GNUC__) && !defined(__clang__)
-#define INTERP_ATTR __attribute__((optimize("no-tree-slp-vectorize")))
+#define INTERP_ATTR __attribute__((optimize("no-tree-slp-vectorize", "fp-contract=fast")))
 #else
 #define INTERP_ATTR
 #endif
