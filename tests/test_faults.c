@@ -311,14 +311,15 @@ Test(faults, sweep_write_error_enospc)
     free(before.data);
 }
 
-/* A grid of 21 x 11 x 3 x 3 = 2079 points: seconds of work, so a signal at 0.5 s lands
+/* A grid of 21 x 11 x 9 x 3 = 6237 points: several seconds of work on 2 cores (the sweep
+ * stops at the signal, so the test does not pay for them), so a signal at 0.5 s lands
  * inside the sweep. */
 static void sweep_signal(int sig)
 {
     sweep_tiny("t.h5");
     blob before = slurp(in_dir("t.h5"));
     write_config(in_dir("big.ini"), "tef_deg = -10:1:10\nlef_deg = -10:2:10\n"
-                                    "alpha_deg = -4, 0, 4\nspeed_m_s = 30, 55, 80\n");
+                                    "alpha_deg = -4:1:4\nspeed_m_s = 30, 55, 80\n");
     fault f = {.sig = sig, .sig_after_s = 0.5};
     outcome o = sweep_with(&f, "big.ini");
     cr_assert(o.signalled_early, "the sweep finished before the signal: enlarge the grid");

@@ -63,11 +63,13 @@ for t in "$@"; do
         execs=$((execs + ${n:-0}))
         left=$((left - ($(date +%s) - t0)))
         [ $rc -eq 0 ] && break
-        # A finding whose innermost frame (past sanitizer interceptors such as memcpy) is in
+        # A finding whose innermost frame (past sanitizer, libFuzzer and libc frames such as
+        # memcpy, malloc -- libFuzzer's > 2 GB malloc check -- or abort) is in
         # libhdf5 is a bug of the HDF5 library on a corrupt file, not of saw: counted,
         # kept under findings/<t>/hdf5/, documented in tests/fuzz/README.md.
-        top=$(sed -n '/ERROR: AddressSanitizer\|runtime error\|ERROR: LeakSanitizer/,$p' "$log.run" |
-              grep -E '^ *#[0-9]+ ' | grep -vE '__interceptor_|__asan_|__sanitizer|__ubsan|in (mem(cpy|move|set|cmp)|str[a-z]*) ' |
+        top=$(sed -n '/ERROR: AddressSanitizer\|runtime error\|ERROR: LeakSanitizer\|ERROR: libFuzzer/,$p' "$log.run" |
+              grep -E '^ *#[0-9]+ ' |
+              grep -vE '__interceptor_|__asan|__sanitizer|__ubsan|__lsan|fuzzer::|/libc\.so|in (raise|abort|__pthread_kill_implementation|malloc|calloc|realloc|free|mem(cpy|move|set|cmp)|str[a-z]*) ' |
               head -1)
         art=$(sed -n 's/.*Test unit written to //p' "$log.run" | tail -1)
         if echo "$top" | grep -q 'libhdf5'; then
