@@ -1,40 +1,50 @@
 #!/bin/sh
-# make run: the whole story on the default wing, every figure to out/, a short report at the end.
-# Each step is a plain saw-gen / saw-sim command; rerun any of them by hand to check a number.
+# make run: the whole story on the default wing -- characteristic speeds, the data and
+# figures of the paper's Figs. 2-4 and 7, three control strategies on the paper scenario, a
+# Monte Carlo gust batch, the table validated against direct solves -- every figure to out/
+# and a short report at the end (also out/report.json). Every step is a plain saw-gen /
+# saw-sim command: rerun any of them by hand to check a number.
 set -eu
 B=${SAW_BIN:-build}
 OUT=${OUT:-out}
-CFG=tables/default.ini
-SCN=tables/paper.ini
+CFG=${CFG:-tables/default.ini}
+SCN=${SCN:-tables/paper.ini}
+TAB=${TAB:-tables/default.h5}
+MC_RUNS=${MC_RUNS:-200}
+VAL_POINTS=${VAL_POINTS:-500}
 PY=/usr/bin/python3
 mkdir -p "$OUT"
+log() { echo "saw run: $*" >&2; }
 
-make -s tables >&2
-TAB=tables/default.h5
+if [ "$TAB" = tables/default.h5 ]; then make -s tables >&2; fi
 
-echo "== characteristic speeds (alpha = 2 deg and 0.4 deg)" >&2
-$B/saw-gen speeds --config $CFG --alpha-deg 2 --json > "$OUT/speeds_a2.json"
-$B/saw-gen speeds --config $CFG --alpha-deg 0.4 --json > "$OUT/speeds_a04.json"
+log "characteristic speeds"
+$B/saw-gen speeds --config "$CFG" --alpha-deg 2 --json > "$OUT/speeds_a2.json"
+$B/saw-gen speeds --config "$CFG" --alpha-deg 0.4 --json > "$OUT/speeds_a04.json"
 
-echo "== data of Figs. 2-4" >&2
-for f in 2 3 4; do $B/saw-gen curves --figure $f --config $CFG -o "$OUT/fig$f.csv"; done
-$PY tools/plot_figures.py --dir "$OUT" >&2
+log "data of Figs. 2-4"
+for f in 2 3 4; do $B/saw-gen curves --figure $f --config "$CFG" -o "$OUT/fig$f.csv" >&2; done
+$PY tools/plot_figures.py --fig2 "$OUT/fig2.csv" --fig3 "$OUT/fig3.csv" --fig4 "$OUT/fig4.csv" \
+    -o "$OUT" >&2
 
-echo "== paper scenario: te, te-reversal, allocate" >&2
+log "paper scenario (Fig. 7): te, te-reversal, allocate"
 for s in te te-reversal allocate; do
-    $B/saw-sim run --tables $TAB --scenario $SCN --strategy $s -o "$OUT/run_$s.csv" --json \
-        > "$OUT/run_$s.json"
-    $PY tools/plot_run.py "$OUT/run_$s.csv" -o "$OUT/fig7_$s.png" >&2
+    $B/saw-sim run --tables "$TAB" --scenario "$SCN" --strategy $s -o "$OUT/run_$s.csv" \
+        --json > "$OUT/run_$s.json"
+    $PY tools/plot_run.py "$OUT/run_$s.csv" -o "$OUT/fig7_$s.png" --title "Fig. 7, strategy $s" >&2
 done
 
-echo "== Monte Carlo (200 runs, moderate turbulence)" >&2
-$B/saw-sim mc --tables $TAB --scenario $SCN --runs 200 --seed 1 --strategy allocate \
-    -o "$OUT/mc.h5" --json > "$OUT/mc.json"
+log "Monte Carlo: $MC_RUNS runs, moderate Dryden turbulence, allocate"
+$B/saw-sim mc --tables "$TAB" --scenario "$SCN" --runs "$MC_RUNS" --seed 1 \
+    --strategy allocate --turbulence moderate --quiet -o "$OUT/mc.h5" --json > "$OUT/mc.json"
+mkdir -p "$OUT/mc"
 $PY tools/plot_mc.py "$OUT/mc.h5" -o "$OUT/mc" >&2
 
-echo "== validation: table against direct solves" >&2
-$B/saw-sim validate --tables $TAB --config $CFG --points 200 --seed 1 --json > "$OUT/validate.json"
+log "validation: $VAL_POINTS random off-grid points, table against direct solves"
+$B/saw-sim validate --tables "$TAB" --config "$CFG" --points "$VAL_POINTS" --seed 1 --json \
+    > "$OUT/validate.json"
 
-$PY tools/plot_table.py $TAB --alpha-deg 2 -o "$OUT/table_M.png" >&2
+log "table explorer"
+$PY tools/plot_table.py "$TAB" --alpha 2 -o "$OUT/table_explorer.png" > "$OUT/table_explorer.txt"
 
 $PY tools/report.py "$OUT"

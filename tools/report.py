@@ -1,0 +1,103 @@
+#!/usr/bin/python3
+"""report.py -- the closing report of `make run`, from the JSON files the commands wrote.
+
+    tools/report.py OUTDIR        prints the report and writes OUTDIR/report.json
+
+Every number is copied from a command's own --json output (named beside it), never
+recomputed, so the report equals what the individual commands print.
+"""
+import argparse
+import glob
+import json
+import os
+import sys
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def speed(v):
+    return "none below V_max" if v is None else "%.2f m/s" % v
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("outdir", help="folder written by tools/run.sh (make run)")
+    a = ap.parse_args()
+    d = a.outdir
+    rep = {}
+    try:
+        s2 = load(os.path.join(d, "speeds_a2.json"))
+        s04 = load(os.path.join(d, "speeds_a04.json"))
+        runs = {s: load(os.path.join(d, "run_%s.json" % s))
+                for s in ("te", "te-reversal", "allocate")}
+        mc = load(os.path.join(d, "mc.json"))
+        val = load(os.path.join(d, "validate.json"))
+    except (OSError, ValueError) as e:
+        sys.exit("report.py: %s" % e)
+
+    rep["speeds"] = {
+        "divergence_m_s": s2["divergence_m_s"],
+        "te_reversal_alpha2_m_s": s2["te_reversal_m_s"],
+        "le_reversal_alpha2_m_s": s2["le_reversal_m_s"],
+        "critical_alpha04_m_s": s04["critical_m_s"],
+    }
+    rep["strategies"] = {
+        s: {k: r[k] for k in ("rms_err_deg_s", "settle_worst_s", "windows_tracked", "windows",
+                              "saturated_s", "max_tef_deg", "max_lef_deg")}
+        for s, r in runs.items()}
+    rep["monte_carlo"] = {
+        "runs": mc["runs"], "n_ok": mc["n_ok"], "w20_m_s": mc["w20_m_s"],
+        "runs_per_s": mc["runs_per_s"],
+        "rms_err_deg_s": mc["metrics"]["rms_err_deg_s"],
+        "settle_worst_s": mc["metrics"]["settle_worst_s"],
+    }
+    rep["validation"] = {
+        "points": val["evaluated"], "pass": val["pass"],
+        "outputs": {k: {"max_rel": v["max_rel"], "rms_rel": v["rms_rel"]}
+                    for k, v in val["outputs"].items()
+                    if k in ("lift", "rolling_moment", "pitching_moment", "tip_deflection",
+                             "tip_twist")},
+    }
+    figs = sorted(glob.glob(os.path.join(d, "*.png")) + glob.glob(os.path.join(d, "mc", "*.png")))
+    rep["figures"] = figs
+
+    p = print
+    p("saw: the default wing (%s)" % d)
+    p("characteristic speeds (saw-gen speeds):")
+    p("  static divergence           %s" % speed(s2["divergence_m_s"]))
+    p("  TE roll reversal, alpha 2   %s" % speed(s2["te_reversal_m_s"]))
+    p("  LE roll reversal, alpha 2   %s" % speed(s2["le_reversal_m_s"]))
+    p("  critical speed, alpha 0.4   %s" % speed(s04["critical_m_s"]))
+    p("paper scenario, Fig. 7 (saw-sim run):")
+    p("  %-12s %10s %10s %9s %10s" % ("strategy", "RMS deg/s", "settle s", "tracked",
+                                      "sat. s"))
+    for s, r in rep["strategies"].items():
+        st = "never" if r["settle_worst_s"] is None else "%.3f" % r["settle_worst_s"]
+        p("  %-12s %10.3f %10s %5d/%-3d %10.2f" % (s, r["rms_err_deg_s"], st,
+                                                r["windows_tracked"], r["windows"],
+                                                r["saturated_s"]))
+    m = rep["monte_carlo"]
+    p("Monte Carlo (saw-sim mc): %d runs, W20 = %.2f m/s: RMS error mean %.3f, p90 %.3f, "
+      "p99 %.3f deg/s; %.0f runs/s" % (m["runs"], m["w20_m_s"], m["rms_err_deg_s"]["mean"],
+                                      m["rms_err_deg_s"]["p90"], m["rms_err_deg_s"]["p99"],
+                                      m["runs_per_s"]))
+    v = rep["validation"]
+    p("validation (saw-sim validate): %d random points, %s" %
+      (v["points"], "pass" if v["pass"] else "FAIL"))
+    for k, e in v["outputs"].items():
+        p("  %-16s max %.4f %%  RMS %.4f %% of range" % (k, 100 * e["max_rel"],
+                                                     100 * e["rms_rel"]))
+    p("figures:")
+    for f in figs:
+        p("  " + f)
+    with open(os.path.join(d, "report.json"), "w") as f:
+        json.dump(rep, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
