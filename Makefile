@@ -144,4 +144,12 @@ valgrind:
 	$(MAKE) BUILD=$(VG_BUILD) OPT="-O1 -g" all $(patsubst tests/%.c,$(VG_BUILD)/tests/%,$(TEST_SRC))
 	sh tools/valgrind.sh $(abspath $(VG_BUILD)) $(patsubst tests/%.c,%,$(TEST_SRC))
 
+# The objects that record the version are rebuilt whenever `git describe` changes.
+$(BUILD)/version.stamp: FORCE
+	@mkdir -p $(dir $@)
+	@echo '$(SAW_VERSION)' | cmp -s - $@ || echo '$(SAW_VERSION)' > $@
+$(BUILD)/obj/generator/sweep.o $(BUILD)/obj/runtime/mc.o: $(BUILD)/version.stamp
+.PHONY: FORCE
+FORCE:
+
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
