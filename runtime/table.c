@@ -212,6 +212,31 @@ static char *dup_str(const char *s)
     return d;
 }
 
+/* A numeric file type HDF5 can convert safely: 1/2/4/8 bytes and bit fields inside them.
+ * HDF5 1.10 trusts a corrupt precision or offset and over-reads in its conversion
+ * (H5T__bit_copy from H5T__conv_i_f, found by tests/fuzz/fuzz_table), so refuse the type
+ * before any read that converts it. */
+static int sane_numeric_type(hid_t ft)
+{
+    H5T_class_t cls = H5Tget_class(ft);
+    size_t size = H5Tget_size(ft), prec = H5Tget_precision(ft);
+    int off = H5Tget_offset(ft);
+    if ((cls != H5T_INTEGER && cls != H5T_FLOAT) || !(size == 1 || size == 2 || size == 4 ||
+                                                      size == 8))
+        return 0;
+    if (prec == 0 || off < 0 || prec + (size_t)off > 8 * size)
+        return 0;
+    if (cls == H5T_FLOAT) {
+        size_t spos, epos, esize, mpos, msize;
+        if (H5Tget_fields(ft, &spos, &epos, &esize, &mpos, &msize) < 0)
+            return 0;
+        if (spos >= prec || epos + esize > prec || mpos + msize > prec || esize == 0 ||
+            esize > 32 || msize == 0 || msize > 64 || H5Tget_ebias(ft) > ((size_t)1 << esize))
+            return 0;
+    }
+    return 1;
+}
+
 /* Read one root attribute: strings (fixed or variable length) and numeric scalars. Other
  * kinds are ignored (a newer generator may add them). */
 static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, void *ctx)
@@ -250,7 +275,7 @@ static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, voi
                 have = 1;
             H5Tclose(mt);
         }
-    } else if ((cls == H5T_INTEGER || cls == H5T_FLOAT) && npts == 1) {
+    } else if ((cls == H5T_INTEGER || cls == H5T_FLOAT) && npts == 1 && sane_numeric_type(ft)) {
         have = H5Aread(a, H5T_NATIVE_DOUBLE, &num) >= 0;
     }
     H5Sclose(sp);
@@ -302,6 +327,8 @@ static hid_t open_dataset(loader *L, const char *name, int rank, const hsize_t *
     for (int k = 0; ok && k < rank; k++)
         ok = dims ? got[k] == dims[k] : got[k] >= 1;
     H5T_class_t cls = H5Tget_class(ty);
+    if (!sane_numeric_type(ty))
+        cls = H5T_NO_CLASS; /* refused below as not the expected values */
     H5Sclose(sp);
     H5Tclose(ty);
     if (!ok) {
