@@ -74,6 +74,7 @@ struct saw_aero_model {
     double *Kband;        /* the same in LAPACK band storage, BAND_LD x ndof (see band()) */
     saw_airfoil af;       /* base airfoil (read only) */
     saw_section_options opt;
+    saw_section_ref *ref0; /* the clean section's nodes and panel matrix, for reuse */
     entry **ent;          /* prepared geometries, sorted by (te, le) */
     int n_ent, cap_ent;
 };
@@ -125,7 +126,11 @@ static void entry_free(entry *e)
     }
 }
 
-/* Factor the five sections of (te, le): the geometry itself and its +-h partners. */
+/* Factor the five sections of (te, le): the geometry itself and its +-h partners. The
+ * panel matrices reuse the influence coefficients of the nodes a deflection leaves in place
+ * (saw_section_create_reuse, bit-identical to fresh assemblies): the geometry's from the
+ * model's clean one, the partners' from the geometry's own (a partner differs from it only
+ * beyond one hinge). */
 static int entry_make(entry *e, const saw_aero_model *m, double te, double le, saw_error *err)
 {
     const double dte[5] = {0, FLAP_H_DEG, -FLAP_H_DEG, 0, 0};
@@ -133,17 +138,22 @@ static int entry_make(entry *e, const saw_aero_model *m, double te, double le, s
     memset(e, 0, sizeof *e);
     e->te_deg = te;
     e->le_deg = le;
+    saw_section_ref *own = NULL;
     for (int k = 0; k < 5; k++) {
         saw_section_options o = m->opt;
         o.tef_deg = te + dte[k];
         o.lef_deg = le + dle[k];
-        int rc = saw_section_create(&e->sec[k], &m->af, &o, err);
+        const saw_section_ref *from = k == 0 ? m->ref0 : (own ? own : m->ref0);
+        int rc = saw_section_create_reuse(&e->sec[k], &m->af, &o, from,
+                                          k == 0 && (te != 0.0 || le != 0.0) ? &own : NULL, err);
         if (rc != SAW_OK) {
+            saw_section_ref_free(own);
             entry_free(e);
             return saw_error_prefix(err, "aero: section at tef %g deg, lef %g deg", o.tef_deg,
                                     o.lef_deg);
         }
     }
+    saw_section_ref_free(own);
     return SAW_OK;
 }
 
@@ -222,6 +232,7 @@ void saw_aero_model_free(saw_aero_model *m)
         free(m->ent[i]);
     }
     free(m->ent);
+    saw_section_ref_free(m->ref0);
     saw_beam_free(m->beam);
     saw_airfoil_free(&m->af);
     free(m->s_m);
@@ -349,6 +360,12 @@ int saw_aero_model_create(saw_aero_model **out, const saw_wing *wing, saw_error 
     m->opt.le_hinge_xc = wing->le_hinge_xc;
     m->opt.te_shape = wing->te_shape;
     m->opt.le_shape = wing->le_shape;
+    rc = saw_section_ref_create(&m->ref0, &m->af, &m->opt, NULL, err);
+    if (rc != SAW_OK) {
+        saw_error_prefix(err, "aero: clean section");
+        saw_aero_model_free(m);
+        return rc;
+    }
     rc = model_add(m, 0.0, 0.0, err); /* the clean section, used by every unflapped station */
     if (rc != SAW_OK) {
         saw_aero_model_free(m);

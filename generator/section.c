@@ -387,28 +387,6 @@ static void panel_coef(double ax, double ay, double bx, double by, double px, do
     *cb = ub * tn + wb * zn;
 }
 
-/* Stream function at (px, py) of panel A B with linear vortex strength ga at A, gb at B
- * (counter-clockwise positive): psi = pa ga + pb gb. From psi = -(1/2pi) int gamma ln r:
- *   I0 = int_0^l ln r = (l - x) ln r2 + x ln r1 - l + z Theta,
- *   I1 = int_0^l xi ln r = x I0 + (r2^2 ln r2 - r1^2 ln r1)/2 - (l^2 - 2 l x)/4,
- *   pa = -(I0 - I1/l) / 2pi,  pb = -(I1/l) / 2pi   (XFOIL's PSILIN, Drela 1989),
- * with the limits r ln r -> 0 at the panel's own end nodes. */
-static void panel_psi(double ax, double ay, double bx, double by, double px, double py,
-                      double *pa, double *pb)
-{
-    double l = hypot(bx - ax, by - ay), tx = (bx - ax) / l, ty = (by - ay) / l;
-    double rx = px - ax, ry = py - ay;
-    double x = rx * tx + ry * ty, z = -rx * ty + ry * tx;
-    double r1 = hypot(rx, ry), r2 = hypot(px - bx, py - by);
-    double lr1 = r1 > 0 ? log(r1) : 0.0, lr2 = r2 > 0 ? log(r2) : 0.0;
-    double zTh = z != 0.0 ? z * (atan2(z, x - l) - atan2(z, x)) : 0.0;
-    double I0 = (l - x) * lr2 + x * lr1 - l + zTh;
-    double I1 = x * I0 + 0.5 * (r2 * r2 * lr2 - r1 * r1 * lr1) - 0.25 * (l * l - 2 * l * x);
-    double inv = 1.0 / (2.0 * PI);
-    *pa = -(I0 - I1 / l) * inv;
-    *pb = -(I1 / l) * inv;
-}
-
 /* The TE: sharp when its gap is below 1e-4 chord (then nodes 0 and n give the same
  * stream-function equation, and row n is replaced, as in XFOIL's GGCALC, by zero velocity
  * along the TE bisector at an interior point 0.1 panel inside the TE). */
@@ -434,27 +412,121 @@ static te_info te_geometry(int n, const double *x, const double *y)
     return t;
 }
 
+/* The reusable part of a section (saw_section_ref, section.h): its nodes and its assembled,
+ * unfactored matrix. */
+struct saw_section_ref {
+    int n;           /* panels */
+    int sharp;       /* TE row n is the bisector condition */
+    double *x, *y;   /* [-] nodes, n + 1 each */
+    double *A;       /* (n+2)^2, column-major, as assemble() left it */
+};
+
+void saw_section_ref_free(saw_section_ref *r)
+{
+    if (!r)
+        return;
+    free(r->x);
+    free(r);
+}
+
+/* Stream function at (px, py) of panel A B with linear vortex strength ga at A, gb at B
+ * (counter-clockwise positive): psi = pa ga + pb gb. From psi = -(1/2pi) int gamma ln r:
+ *   I0 = int_0^l ln r = (l - x) ln r2 + x ln r1 - l + z Theta,
+ *   I1 = int_0^l xi ln r = x I0 + (r2^2 ln r2 - r1^2 ln r1)/2 - (l^2 - 2 l x)/4,
+ *   pa = -(I0 - I1/l) / 2pi,  pb = -(I1/l) / 2pi   (XFOIL's PSILIN, Drela 1989),
+ * with the limits r ln r -> 0 at the panel's own end nodes.
+ * Evaluated here from the panel's length l and unit tangent (tx, ty),
+ * the node's offset (rx, ry) from the panel's start A, and ln r of the node's distance to A
+ * (lr1, r1sq = r^2) and to B (lr2, r2sq): the same formulae as XFOIL's PSILIN (see below),
+ * with the subtended angle as one atan2:
+ * Theta = atan2(z, x - l) - atan2(z, x) = atan2(cross, dot) of (P - A) and (P - B) in the
+ * panel frame, i.e. atan2(z l, x (x - l) + z^2), which for z != 0 lies in (-pi, pi) like the
+ * difference (both angles of the same half plane). ln r of a node pair is shared by the two
+ * panels that meet at the node, so the caller computes it once per pair. */
+static inline void panel_psi_pre(double l, double tx, double ty, double rx, double ry,
+                                 double r1sq, double lr1, double r2sq, double lr2, double *pa,
+                                 double *pb)
+{
+    double x = rx * tx + ry * ty, z = -rx * ty + ry * tx;
+    double zTh = z != 0.0 ? z * atan2(z * l, x * (x - l) + z * z) : 0.0;
+    double I0 = (l - x) * lr2 + x * lr1 - l + zTh;
+    double I1 = x * I0 + 0.5 * (r2sq * lr2 - r1sq * lr1) - 0.25 * (l * l - 2 * l * x);
+    double inv = 1.0 / (2.0 * PI);
+    *pa = -(I0 - I1 / l) * inv;
+    *pb = -(I1 / l) * inv;
+}
+
 /* Assemble the (n+2)^2 column-major system of the stream-function formulation (XFOIL):
  * unknowns g_0..g_n and the body's stream function Psi_0 (column n+1);
  *   rows 0..n:  sum_j psi_ij g_j - Psi_0 = -psi_inf(x_i, y_i)   (the contour a streamline)
  *   row n+1:    g_0 + g_n = 0                                     (Kutta)
- *   sharp TE:   row n := velocity along the TE bisector at the interior point = -V.b. */
-static void assemble(int n, const double *x, const double *y, double *A)
+ *   sharp TE:   row n := velocity along the TE bisector at the interior point = -V.b.
+ * With ref (a geometry of the same node count, e.g. the undeflected section or the base of
+ * a central difference), entry (i, k) is copied from ref's matrix when node i and the nodes
+ * k-1, k, k+1 of the two panels meeting at k are bitwise equal to ref's: the entry is then
+ * the same function of the same inputs (pb of panel k-1 + pa of panel k, in this order, by
+ * the same code), so the matrix equals the one assembled from scratch exactly. A control
+ * surface deflection moves only the nodes beyond its hinge, so most pairs are reused.
+ * work: scratch of 5 (n + 1) doubles and 4 (n + 1) bytes. */
+static void assemble(int n, const double *x, const double *y, double *A,
+                     const saw_section_ref *ref, double *work, unsigned char *flags)
 {
     int M = n + 2;
     te_info te = te_geometry(n, x, y);
+    double *pl = work, *ptx = work + (n + 1), *pty = work + 2 * (n + 1);
+    double *lr = work + 3 * (n + 1), *rsq = work + 4 * (n + 1);
+    /* same: node k equals ref's; cs: entry column k reusable in a same row (both panels at
+     * k unchanged); pc: panel j must be evaluated in a same row; need: ln r to node k is */
+    unsigned char *same = flags, *cs = flags + (n + 1), *pc = flags + 2 * (n + 1),
+                  *need = flags + 3 * (n + 1);
+    if (ref && ref->n != n)
+        ref = NULL;
+    for (int k = 0; k <= n; k++)
+        same[k] = ref && x[k] == ref->x[k] && y[k] == ref->y[k];
+    for (int k = 0; k <= n; k++)
+        cs[k] = same[k] && (k == 0 || same[k - 1]) && (k == n || same[k + 1]);
+    for (int j = 0; j < n; j++)
+        pc[j] = !(cs[j] && cs[j + 1]);
+    for (int k = 0; k <= n; k++)
+        need[k] = (k > 0 && pc[k - 1]) || (k < n && pc[k]);
+    for (int j = 0; j < n; j++) {
+        double l = hypot(x[j + 1] - x[j], y[j + 1] - y[j]);
+        pl[j] = l;
+        ptx[j] = (x[j + 1] - x[j]) / l;
+        pty[j] = (y[j + 1] - y[j]) / l;
+    }
     memset(A, 0, (size_t)M * M * sizeof *A);
     for (int i = 0; i <= n; i++) {
         if (i == n && te.sharp)
             continue;
-        for (int j = 0; j < n; j++) {
-            double pa, pb;
-            panel_psi(x[j], y[j], x[j + 1], y[j + 1], x[i], y[i], &pa, &pb);
-            A[i + (size_t)j * M] += pa;
-            A[i + (size_t)(j + 1) * M] += pb;
+        const int row_same = same[i] && !(i == n && ref->sharp);
+        const double xi = x[i], yi = y[i];
+        if (row_same)
+            for (int k = 0; k <= n; k++)
+                if (cs[k])
+                    A[i + (size_t)k * M] = ref->A[i + (size_t)k * M];
+        /* ln r and r^2 of the node pairs (i, k) this row needs, each once */
+        for (int k = 0; k <= n; k++) {
+            if (row_same && !need[k])
+                continue;
+            double dx = xi - x[k], dy = yi - y[k], q = dx * dx + dy * dy;
+            rsq[k] = q;
+            lr[k] = q > 0 ? 0.5 * log(q) : 0.0;
         }
-        A[i + (size_t)(n + 1) * M] = -1.0;
+        for (int j = 0; j < n; j++) {
+            if (row_same && !pc[j])
+                continue;
+            double pa, pb;
+            panel_psi_pre(pl[j], ptx[j], pty[j], xi - x[j], yi - y[j], rsq[j], lr[j], rsq[j + 1],
+                          lr[j + 1], &pa, &pb);
+            if (!(row_same && cs[j]))
+                A[i + (size_t)j * M] += pa;
+            if (!(row_same && cs[j + 1]))
+                A[i + (size_t)(j + 1) * M] += pb;
+        }
     }
+    for (int i = 0; i <= n; i++)
+        A[i + (size_t)(n + 1) * M] = (i == n && te.sharp) ? 0.0 : -1.0;
     if (te.sharp) {
         for (int j = 0; j < n; j++) {
             double ca, cb;
@@ -621,7 +693,26 @@ static int build_geometry(const saw_airfoil *base, const saw_section_options *o,
 int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_section_options *o,
                        saw_error *err)
 {
-    *out = NULL;
+    return saw_section_create_reuse(out, base, o, NULL, NULL, err);
+}
+
+int saw_section_ref_create(saw_section_ref **out, const saw_airfoil *base,
+                           const saw_section_options *o, const saw_section_ref *from,
+                           saw_error *err)
+{
+    return saw_section_create_reuse(NULL, base, o, from, out, err);
+}
+
+int saw_section_create_reuse(saw_section **out, const saw_airfoil *base,
+                             const saw_section_options *o, const saw_section_ref *from,
+                             saw_section_ref **keep, saw_error *err)
+{
+    if (out)
+        *out = NULL;
+    if (keep)
+        *keep = NULL;
+    if (!out && !keep)
+        return saw_error_set(err, SAW_E_INVAL, "section: nothing to create");
     if (!base || base->n < SAW_AIRFOIL_MIN_POINTS || !base->x || !base->y)
         return saw_error_set(err, SAW_E_INVAL, "section: base airfoil has %d nodes, need >= %d",
                              base ? base->n : 0, SAW_AIRFOIL_MIN_POINTS);
@@ -636,11 +727,15 @@ int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_sec
     }
     int n = p.n - 1, N = n + 1, M = n + 2;
     saw_section *s = calloc(1, sizeof *s);
-    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)3 * M * sizeof *b);
+    saw_section_ref *r = keep ? calloc(1, sizeof *r) : NULL;
+    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)5 * M * sizeof *b);
+    unsigned char *flags = malloc((size_t)4 * M);
     if (s)
         s->x = malloc((size_t)4 * N * sizeof *s->x);
-    if (!s || !A || !b || !s->x) {
-        free(A), free(b), pts_free(&p), saw_section_free(s);
+    if (r)
+        r->x = malloc(((size_t)2 * N + (size_t)M * M) * sizeof *r->x);
+    if (!s || !A || !b || !flags || !s->x || (keep && (!r || !r->x))) {
+        free(A), free(b), free(flags), pts_free(&p), saw_section_free(s), saw_section_ref_free(r);
         return saw_error_set(err, SAW_E_NOMEM, "section: out of memory for %d panels", n);
     }
     s->n = n;
@@ -650,12 +745,27 @@ int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_sec
     memcpy(s->x, p.x, (size_t)N * sizeof *s->x);
     memcpy(s->y, p.y, (size_t)N * sizeof *s->y);
     pts_free(&p);
-    assemble(n, s->x, s->y, A);
+    assemble(n, s->x, s->y, A, from, b, flags);
+    free(flags);
+    if (r) {
+        r->n = n;
+        r->sharp = te_geometry(n, s->x, s->y).sharp;
+        r->y = r->x + N;
+        r->A = r->x + 2 * N;
+        memcpy(r->x, s->x, (size_t)N * sizeof *r->x);
+        memcpy(r->y, s->y, (size_t)N * sizeof *r->y);
+        memcpy(r->A, A, (size_t)M * M * sizeof *A);
+    }
+    if (!out) { /* only the reference was asked for: no factorization */
+        free(A), free(b), saw_section_free(s);
+        *keep = r;
+        return SAW_OK;
+    }
     rhs(n, s->x, s->y, 1.0, 0.0, b);
     rhs(n, s->x, s->y, 0.0, 1.0, b + M);
     rc = solve(M, A, b, 2, err);
     if (rc) {
-        free(A), free(b), saw_section_free(s);
+        free(A), free(b), saw_section_free(s), saw_section_ref_free(r);
         return rc;
     }
     memcpy(s->g0, b, (size_t)N * sizeof *b);
@@ -673,6 +783,8 @@ int saw_section_create(saw_section **out, const saw_airfoil *base, const saw_sec
     free(A);
     free(b);
     *out = s;
+    if (keep)
+        *keep = r;
     return SAW_OK;
 }
 
@@ -741,13 +853,15 @@ int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_
                             saw_section_coef *out, saw_error *err)
 {
     int n = s->n, N = n + 1, M = n + 2;
-    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)4 * M * sizeof *b);
-    if (!A || !b) {
-        free(A), free(b);
+    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)5 * M * sizeof *b);
+    unsigned char *flags = malloc((size_t)4 * M);
+    if (!A || !b || !flags) {
+        free(A), free(b), free(flags);
         return saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
     }
     double c = cos(alpha_rad), sn = sin(alpha_rad);
-    assemble(n, s->x, s->y, A);
+    assemble(n, s->x, s->y, A, NULL, b, flags); /* b as scratch before the right-hand sides */
+    free(flags);
     rhs(n, s->x, s->y, c, sn, b);       /* freestream at alpha */
     rhs(n, s->x, s->y, -sn, c, b + M);  /* its alpha-derivative */
     int rc = solve(M, A, b, 2, err);

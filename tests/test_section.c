@@ -619,6 +619,76 @@ Test(section, smooth_surface_has_no_hinge_spike)
     saw_airfoil_free(&af);
 }
 
+/* Reuse of influence coefficients (saw_section_create_reuse): a section whose panel matrix
+ * copies the entries of the nodes a deflection does not move equals the one assembled from
+ * scratch bit for bit -- geometry, unit solutions and every coefficient -- whether it reuses
+ * the clean geometry's matrix or a deflected one's (the central-difference partners of
+ * aero.c), for smooth and hinged surfaces (whose node count differs: no reuse) and a
+ * reference of another panel count (ignored). */
+static void assert_same_section(const saw_section *a, const saw_section *b)
+{
+    int n = saw_section_npanels(a);
+    cr_assert_eq(n, saw_section_npanels(b));
+    cr_assert(memcmp(saw_section_x(a), saw_section_x(b), (size_t)(n + 1) * sizeof(double)) == 0);
+    cr_assert(memcmp(saw_section_y(a), saw_section_y(b), (size_t)(n + 1) * sizeof(double)) == 0);
+    double cpa[400], cpb[400];
+    cr_assert(n + 1 <= 400);
+    for (double al = -8.0; al <= 8.0; al += 4.0) {
+        saw_section_cp_nodes(a, al * DEG, cpa);
+        saw_section_cp_nodes(b, al * DEG, cpb);
+        cr_assert(memcmp(cpa, cpb, (size_t)(n + 1) * sizeof(double)) == 0, "Cp differs at %g deg", al);
+        saw_section_coef ca = coef_of(a, al, 0.3), cb = coef_of(b, al, 0.3);
+        cr_assert(memcmp(&ca, &cb, sizeof ca) == 0, "coefficients differ at %g deg", al);
+    }
+}
+
+Test(section, reused_influence_coefficients_equal_a_fresh_assembly_exactly)
+{
+    saw_airfoil af = load("NACA2412");
+    saw_error e;
+    for (int shape = 0; shape < 2; shape++) {
+        saw_section_options o = opts(160);
+        o.te_shape = o.le_shape = shape;
+        saw_section_ref *clean = NULL, *own = NULL, *other = NULL;
+        cr_assert_eq(saw_section_ref_create(&clean, &af, &o, NULL, &e), SAW_OK, "%s", e.msg);
+        saw_section_options o80 = o;
+        o80.panels = 80;
+        cr_assert_eq(saw_section_ref_create(&other, &af, &o80, NULL, &e), SAW_OK, "%s", e.msg);
+        const double te[4] = {0.0, 7.5, 0.0, -4.25}, le[4] = {0.0, 0.0, -6.0, 3.5};
+        for (int k = 0; k < 4; k++) {
+            o.tef_deg = te[k];
+            o.lef_deg = le[k];
+            saw_section *fresh = make(&af, &o), *re = NULL, *part = NULL, *part_fresh;
+            cr_assert_eq(saw_section_create_reuse(&re, &af, &o, clean, &own, &e), SAW_OK, "%s",
+                         e.msg);
+            assert_same_section(fresh, re);
+            saw_section_free(re);
+            cr_assert_eq(saw_section_create_reuse(&re, &af, &o, other, NULL, &e), SAW_OK, "%s",
+                         e.msg);
+            assert_same_section(fresh, re);
+            /* partners at +-0.5 deg of either surface from the deflected geometry's matrix */
+            for (int p = 0; p < 4; p++) {
+                saw_section_options op = o;
+                op.tef_deg += p == 0 ? 0.5 : p == 1 ? -0.5 : 0.0;
+                op.lef_deg += p == 2 ? 0.5 : p == 3 ? -0.5 : 0.0;
+                part_fresh = make(&af, &op);
+                cr_assert_eq(saw_section_create_reuse(&part, &af, &op, own, NULL, &e), SAW_OK,
+                             "%s", e.msg);
+                assert_same_section(part_fresh, part);
+                saw_section_free(part);
+                saw_section_free(part_fresh);
+            }
+            saw_section_free(re);
+            saw_section_free(fresh);
+            saw_section_ref_free(own);
+            own = NULL;
+        }
+        saw_section_ref_free(clean);
+        saw_section_ref_free(other);
+    }
+    saw_airfoil_free(&af);
+}
+
 /* ------------------------------------------------------------------ superposition, derivatives */
 
 Test(section, superposition_equals_a_fresh_solve)

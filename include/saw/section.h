@@ -97,4 +97,24 @@ void saw_section_cp_nodes(const saw_section *s, double alpha_rad, double *cp);
 int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_c,
                             saw_section_coef *out, saw_error *err);
 
+/* Reuse of influence coefficients (DESIGN.md §11: a new (tef, lef) pair must not cost a
+ * full assembly). A saw_section_ref keeps a geometry's nodes and its assembled (unfactored)
+ * panel matrix. saw_section_create_reuse builds the section of o like saw_section_create,
+ * but copies from `from` (may be NULL) every matrix entry whose inputs -- the field node and
+ * the nodes of the two panels meeting at the column's node -- are bitwise equal to from's;
+ * those are the nodes a deflection does not move (ahead of the TE hinge, aft of the LE
+ * hinge), and the copied entries are what the same code computes from the same inputs, so
+ * the section is identical (bit for bit) to saw_section_create's. When keep != NULL it also
+ * returns the reference of the new geometry (for the next reuse); out may then be NULL to
+ * skip the factorization (that is saw_section_ref_create). A ref is immutable and may be
+ * shared read-only by threads; (n+2)^2 doubles (0.2 MB at 160 panels). */
+typedef struct saw_section_ref saw_section_ref;
+int saw_section_create_reuse(saw_section **out, const saw_airfoil *base,
+                             const saw_section_options *o, const saw_section_ref *from,
+                             saw_section_ref **keep, saw_error *err);
+int saw_section_ref_create(saw_section_ref **out, const saw_airfoil *base,
+                           const saw_section_options *o, const saw_section_ref *from,
+                           saw_error *err);
+void saw_section_ref_free(saw_section_ref *r); /* NULL-safe */
+
 #endif
