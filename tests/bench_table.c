@@ -9,11 +9,21 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "saw/cli.h"
 #include "saw/sweep.h"
 #include "saw/table.h"
+
+/* [s] this thread's CPU time: on a shared 2-core machine the wall clock also counts the
+ * time other jobs hold the core, which inflated the per-query figures up to threefold. */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
 static double urand(void) /* xorshift64*: uniform in [0,1) */
@@ -122,7 +132,7 @@ int main(void)
     const char *names[3] = {"avx512f", "avx2", "sse2"};
     double sink = 0, best_rand = 0, best_traj = 0, best_same = 0;
     printf("kernel chosen for this CPU: %s\n", chosen);
-    printf("kernel    random [ns]  trajectory [ns]  same cell [ns]\n");
+    printf("kernel    random [ns]  trajectory [ns]  same cell [ns]   (thread CPU time)\n");
     for (int kn = 0; kn < 3; kn++) {
         if (saw_table_set_kernel(t, names[kn], &e) != SAW_OK)
             continue;
@@ -134,7 +144,7 @@ int main(void)
                 const double *q = mode == 0 ? qr : qt;
                 double xs[4] = {1.3, 2.7, 3.1, 55.5};
                 saw_table_cursor_init(&c, 0);
-                double t0 = saw_cli_now();
+                double t0 = cpu_now();
                 for (int i = 0; i < NQ; i++) {
                     if (mode == 2) { /* the same cell over and over: arithmetic only */
                         xs[3] = 55.5 + 1e-9 * (i & 1023);
@@ -144,7 +154,7 @@ int main(void)
                     }
                     sink += out[i % SAW_TABLE_NOUT];
                 }
-                double ns = (saw_cli_now() - t0) / NQ * 1e9;
+                double ns = (cpu_now() - t0) / NQ * 1e9;
                 double *b = mode == 0 ? &br : mode == 1 ? &bt : &bs;
                 if (ns < *b)
                     *b = ns;
