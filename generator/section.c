@@ -443,18 +443,62 @@ void saw_section_ref_free(saw_section_ref *r)
  * panel frame, i.e. atan2(z l, x (x - l) + z^2), which for z != 0 lies in (-pi, pi) like the
  * difference (both angles of the same half plane). ln r of a node pair is shared by the two
  * panels that meet at the node, so the caller computes it once per pair. */
-static inline void panel_psi_pre(double l, double tx, double ty, double rx, double ry,
-                                 double r1sq, double lr1, double r2sq, double lr2, double *pa,
-                                 double *pb)
+static inline void panel_psi_fin(double l, double x, double z, double th, double r1sq,
+                                 double lr1, double r2sq, double lr2, double *pa, double *pb)
 {
-    double x = rx * tx + ry * ty, z = -rx * ty + ry * tx;
-    double zTh = z != 0.0 ? z * atan2(z * l, x * (x - l) + z * z) : 0.0;
+    double zTh = z != 0.0 ? z * th : 0.0;
     double I0 = (l - x) * lr2 + x * lr1 - l + zTh;
     double I1 = x * I0 + 0.5 * (r2sq * lr2 - r1sq * lr1) - 0.25 * (l * l - 2 * l * x);
     double inv = 1.0 / (2.0 * PI);
     *pa = -(I0 - I1 / l) * inv;
     *pb = -(I1 / l) * inv;
 }
+
+/* ln and atan2 over arrays, the bulk of an assembly: with glibc's vector math library
+ * (libmvec, x86-64 SSE2 variants, <= 4 ulp, linked through libm) two at a time, else the
+ * scalar functions. Each element's value depends on that element alone (the tail is padded
+ * to a full vector), so the same inputs give the same bits wherever they sit in a batch --
+ * which the reuse of coefficients (assemble) relies on. Values differ from the scalar
+ * functions by round-off only, and not with the thread count. */
+#if defined(__x86_64__) && defined(__GLIBC__) && \
+    (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 35))
+#include <emmintrin.h>
+__m128d _ZGVbN2v_log(__m128d x);
+__m128d _ZGVbN2vv_atan2(__m128d y, __m128d x);
+static void batch_log(int m, const double *q, double *out)
+{
+    int i = 0;
+    for (; i + 2 <= m; i += 2)
+        _mm_storeu_pd(out + i, _ZGVbN2v_log(_mm_loadu_pd(q + i)));
+    if (i < m) {
+        double t[2] = {q[i], 1.0}, r[2];
+        _mm_storeu_pd(r, _ZGVbN2v_log(_mm_loadu_pd(t)));
+        out[i] = r[0];
+    }
+}
+static void batch_atan2(int m, const double *y, const double *x, double *out)
+{
+    int i = 0;
+    for (; i + 2 <= m; i += 2)
+        _mm_storeu_pd(out + i, _ZGVbN2vv_atan2(_mm_loadu_pd(y + i), _mm_loadu_pd(x + i)));
+    if (i < m) {
+        double ty[2] = {y[i], 0.0}, tx[2] = {x[i], 1.0}, r[2];
+        _mm_storeu_pd(r, _ZGVbN2vv_atan2(_mm_loadu_pd(ty), _mm_loadu_pd(tx)));
+        out[i] = r[0];
+    }
+}
+#else
+static void batch_log(int m, const double *q, double *out)
+{
+    for (int i = 0; i < m; i++)
+        out[i] = log(q[i]);
+}
+static void batch_atan2(int m, const double *y, const double *x, double *out)
+{
+    for (int i = 0; i < m; i++)
+        out[i] = atan2(y[i], x[i]);
+}
+#endif
 
 /* Assemble the (n+2)^2 column-major system of the stream-function formulation (XFOIL):
  * unknowns g_0..g_n and the body's stream function Psi_0 (column n+1);
@@ -467,18 +511,26 @@ static inline void panel_psi_pre(double l, double tx, double ty, double rx, doub
  * the same function of the same inputs (pb of panel k-1 + pa of panel k, in this order, by
  * the same code), so the matrix equals the one assembled from scratch exactly. A control
  * surface deflection moves only the nodes beyond its hinge, so most pairs are reused.
- * work: scratch of 5 (n + 1) doubles and 4 (n + 1) bytes. */
-static void assemble(int n, const double *x, const double *y, double *A,
-                     const saw_section_ref *ref, double *work, unsigned char *flags)
+ * Returns SAW_OK or SAW_E_NOMEM (scratch). */
+static int assemble(int n, const double *x, const double *y, double *A,
+                    const saw_section_ref *ref)
 {
-    int M = n + 2;
+    int M = n + 2, N = n + 1;
     te_info te = te_geometry(n, x, y);
-    double *pl = work, *ptx = work + (n + 1), *pty = work + 2 * (n + 1);
-    double *lr = work + 3 * (n + 1), *rsq = work + 4 * (n + 1);
+    double *work = malloc((size_t)11 * N * sizeof *work);
+    int *idx = malloc((size_t)2 * N * sizeof *idx);
+    unsigned char *flags = malloc((size_t)4 * N);
+    if (!work || !idx || !flags) {
+        free(work), free(idx), free(flags);
+        return SAW_E_NOMEM;
+    }
+    double *pl = work, *ptx = work + N, *pty = work + 2 * N, *lr = work + 3 * N;
+    double *rsq = work + 4 * N, *bq = work + 5 * N, *bl = work + 6 * N, *bx = work + 7 * N;
+    double *bz = work + 8 * N, *bY = work + 9 * N, *bX = work + 10 * N;
+    int *kk = idx, *jj = idx + N;
     /* same: node k equals ref's; cs: entry column k reusable in a same row (both panels at
      * k unchanged); pc: panel j must be evaluated in a same row; need: ln r to node k is */
-    unsigned char *same = flags, *cs = flags + (n + 1), *pc = flags + 2 * (n + 1),
-                  *need = flags + 3 * (n + 1);
+    unsigned char *same = flags, *cs = flags + N, *pc = flags + 2 * N, *need = flags + 3 * N;
     if (ref && ref->n != n)
         ref = NULL;
     for (int k = 0; k <= n; k++)
@@ -506,25 +558,45 @@ static void assemble(int n, const double *x, const double *y, double *A,
                 if (cs[k])
                     A[i + (size_t)k * M] = ref->A[i + (size_t)k * M];
         /* ln r and r^2 of the node pairs (i, k) this row needs, each once */
+        int m = 0;
         for (int k = 0; k <= n; k++) {
             if (row_same && !need[k])
                 continue;
             double dx = xi - x[k], dy = yi - y[k], q = dx * dx + dy * dy;
             rsq[k] = q;
-            lr[k] = q > 0 ? 0.5 * log(q) : 0.0;
+            kk[m] = k;
+            bq[m++] = q > 0 ? q : 1.0;
         }
+        batch_log(m, bq, bl);
+        for (int t = 0; t < m; t++)
+            lr[kk[t]] = rsq[kk[t]] > 0 ? 0.5 * bl[t] : 0.0;
+        /* the panels this row needs, in the panel frame: P - A = (x, z); the subtended angle
+         * Theta = atan2(z l, x (x - l) + z^2) (see panel_psi_fin) */
+        m = 0;
         for (int j = 0; j < n; j++) {
             if (row_same && !pc[j])
                 continue;
+            double rx = xi - x[j], ry = yi - y[j], l = pl[j];
+            double px = rx * ptx[j] + ry * pty[j], pz = -rx * pty[j] + ry * ptx[j];
+            jj[m] = j;
+            bx[m] = px;
+            bz[m] = pz;
+            bY[m] = pz * l;
+            bX[m++] = px * (px - l) + pz * pz;
+        }
+        batch_atan2(m, bY, bX, bq);
+        for (int t = 0; t < m; t++) {
+            const int j = jj[t];
             double pa, pb;
-            panel_psi_pre(pl[j], ptx[j], pty[j], xi - x[j], yi - y[j], rsq[j], lr[j], rsq[j + 1],
-                          lr[j + 1], &pa, &pb);
+            panel_psi_fin(pl[j], bx[t], bz[t], bq[t], rsq[j], lr[j], rsq[j + 1], lr[j + 1], &pa,
+                          &pb);
             if (!(row_same && cs[j]))
                 A[i + (size_t)j * M] += pa;
             if (!(row_same && cs[j + 1]))
                 A[i + (size_t)(j + 1) * M] += pb;
         }
     }
+    free(work), free(idx), free(flags);
     for (int i = 0; i <= n; i++)
         A[i + (size_t)(n + 1) * M] = (i == n && te.sharp) ? 0.0 : -1.0;
     if (te.sharp) {
@@ -537,6 +609,7 @@ static void assemble(int n, const double *x, const double *y, double *A,
     }
     A[(n + 1) + 0 * (size_t)M] = 1.0; /* Kutta: g_0 + g_n = 0 */
     A[(n + 1) + (size_t)n * M] = 1.0;
+    return SAW_OK;
 }
 
 /* Right-hand side for the freestream (vx, vy): psi_inf = vx y - vy x. */
@@ -728,14 +801,13 @@ int saw_section_create_reuse(saw_section **out, const saw_airfoil *base,
     int n = p.n - 1, N = n + 1, M = n + 2;
     saw_section *s = calloc(1, sizeof *s);
     saw_section_ref *r = keep ? calloc(1, sizeof *r) : NULL;
-    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)5 * M * sizeof *b);
-    unsigned char *flags = malloc((size_t)4 * M);
+    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)3 * M * sizeof *b);
     if (s)
         s->x = malloc((size_t)4 * N * sizeof *s->x);
     if (r)
         r->x = malloc(((size_t)2 * N + (size_t)M * M) * sizeof *r->x);
-    if (!s || !A || !b || !flags || !s->x || (keep && (!r || !r->x))) {
-        free(A), free(b), free(flags), pts_free(&p), saw_section_free(s), saw_section_ref_free(r);
+    if (!s || !A || !b || !s->x || (keep && (!r || !r->x))) {
+        free(A), free(b), pts_free(&p), saw_section_free(s), saw_section_ref_free(r);
         return saw_error_set(err, SAW_E_NOMEM, "section: out of memory for %d panels", n);
     }
     s->n = n;
@@ -745,8 +817,10 @@ int saw_section_create_reuse(saw_section **out, const saw_airfoil *base,
     memcpy(s->x, p.x, (size_t)N * sizeof *s->x);
     memcpy(s->y, p.y, (size_t)N * sizeof *s->y);
     pts_free(&p);
-    assemble(n, s->x, s->y, A, from, b, flags);
-    free(flags);
+    if (assemble(n, s->x, s->y, A, from) != SAW_OK) {
+        free(A), free(b), saw_section_free(s), saw_section_ref_free(r);
+        return saw_error_set(err, SAW_E_NOMEM, "section: out of memory for %d panels", n);
+    }
     if (r) {
         r->n = n;
         r->sharp = te_geometry(n, s->x, s->y).sharp;
@@ -853,15 +927,12 @@ int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_
                             saw_section_coef *out, saw_error *err)
 {
     int n = s->n, N = n + 1, M = n + 2;
-    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)5 * M * sizeof *b);
-    unsigned char *flags = malloc((size_t)4 * M);
-    if (!A || !b || !flags) {
-        free(A), free(b), free(flags);
+    double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)4 * M * sizeof *b);
+    if (!A || !b || assemble(n, s->x, s->y, A, NULL) != SAW_OK) {
+        free(A), free(b);
         return saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
     }
     double c = cos(alpha_rad), sn = sin(alpha_rad);
-    assemble(n, s->x, s->y, A, NULL, b, flags); /* b as scratch before the right-hand sides */
-    free(flags);
     rhs(n, s->x, s->y, c, sn, b);       /* freestream at alpha */
     rhs(n, s->x, s->y, -sn, c, b + M);  /* its alpha-derivative */
     int rc = solve(M, A, b, 2, err);

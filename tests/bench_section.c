@@ -10,10 +10,11 @@
 
 #include "saw/section.h"
 
+/* [s] this thread's CPU time: the machine is shared, and the wall clock counted other jobs */
 static double now(void)
 {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
@@ -26,8 +27,8 @@ int main(void)
         fprintf(stderr, "bench_section: %s\n", e.msg);
         return 1;
     }
-    printf("%6s %8s %14s %14s %14s %10s\n", "N", "panels", "create_ms", "eval_ns", "direct_ms",
-           "ratio");
+    printf("%6s %8s %14s %14s %14s %14s %10s\n", "N", "panels", "create_ms", "reuse_ms",
+           "eval_ns", "direct_ms", "ratio");
     const int ns[] = {80, 160, 320};
     for (int k = 0; k < 3; k++) {
         saw_section_options o;
@@ -49,6 +50,34 @@ int main(void)
             if (r + 1 < reps)
                 saw_section_free(s);
         }
+        /* the same section reusing the clean geometry's matrix (saw_section_create_reuse),
+         * and a central-difference partner (tef + 0.5 deg) reusing this geometry's, as the
+         * aeroelastic solver makes them: the mean of the two */
+        saw_section_ref *clean = NULL, *own = NULL;
+        saw_section_options oc = o, op = o;
+        oc.tef_deg = oc.lef_deg = 0.0;
+        op.tef_deg += 0.5;
+        double rbest = INFINITY;
+        if (saw_section_ref_create(&clean, &af, &oc, NULL, &e)) {
+            fprintf(stderr, "bench_section: %s\n", e.msg);
+            return 1;
+        }
+        for (int r = 0; r < reps; r++) {
+            saw_section *s1 = NULL, *s2 = NULL;
+            double t0 = now();
+            if (saw_section_create_reuse(&s1, &af, &o, clean, &own, &e) ||
+                saw_section_create_reuse(&s2, &af, &op, own, NULL, &e)) {
+                fprintf(stderr, "bench_section: %s\n", e.msg);
+                return 1;
+            }
+            double t = (now() - t0) / 2;
+            rbest = t < rbest ? t : rbest;
+            saw_section_free(s1);
+            saw_section_free(s2);
+            saw_section_ref_free(own);
+            own = NULL;
+        }
+        saw_section_ref_free(clean);
         /* evaluation at a new alpha each call; the sum keeps the loop from being elided */
         long m = 4000000;
         double sum = 0.0, ebest = INFINITY;
@@ -74,13 +103,16 @@ int main(void)
             dbest = t < dbest ? t : dbest;
             sum += c.cl;
         }
-        printf("%6d %8d %14.3f %14.1f %14.3f %10.0f\n", ns[k], saw_section_npanels(s), best * 1e3,
-               ebest * 1e9, dbest * 1e3, dbest / ebest);
+        printf("%6d %8d %14.3f %14.3f %14.1f %14.3f %10.0f\n", ns[k], saw_section_npanels(s),
+               best * 1e3, rbest * 1e3, ebest * 1e9, dbest * 1e3, dbest / ebest);
         saw_section_free(s);
         if (!isfinite(sum))
             return 1;
     }
-    printf("(create = re-panel + deflect + assemble + dgetrf + 2 solves + load coefficients;\n"
+    printf("(thread CPU time, best of several; tef 5, lef -3 deg;\n"
+           " create = re-panel + deflect + assemble + dgetrf + 2 solves + load coefficients;\n"
+           " reuse = the same with the matrix entries of unmoved nodes copied (mean of the\n"
+           " geometry from the clean one's and its tef + 0.5 deg partner from its own);\n"
            " eval = Cl, dCl/da, Cm_c4, Cm_ref, dCm_ref/da at a new alpha; direct = a fresh\n"
            " assembly + factorization at one alpha; ratio = direct / eval)\n");
     saw_airfoil_free(&af);
