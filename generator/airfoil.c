@@ -238,10 +238,23 @@ static double orient(double ax, double ay, double bx, double by, double cx, doub
 }
 
 /* Proper crossing of segments p1p2 and p3p4 (touching end points do not count). */
+/* Inline max / min for the bounding-box reject (libm's fmax/fmin were calls, ~7% of a
+ * section's creation). They differ from fmax/fmin only with a NaN, and a segment with a NaN
+ * end is never reported as crossing either way (every orientation test below is false). */
+static inline double dmax(double a, double b)
+{
+    return a > b ? a : b;
+}
+
+static inline double dmin(double a, double b)
+{
+    return a < b ? a : b;
+}
+
 static int segments_cross(const double *x, const double *y, int a, int b, int c, int d)
 {
-    if (fmax(x[a], x[b]) < fmin(x[c], x[d]) || fmax(x[c], x[d]) < fmin(x[a], x[b]) ||
-        fmax(y[a], y[b]) < fmin(y[c], y[d]) || fmax(y[c], y[d]) < fmin(y[a], y[b]))
+    if (dmax(x[a], x[b]) < dmin(x[c], x[d]) || dmax(x[c], x[d]) < dmin(x[a], x[b]) ||
+        dmax(y[a], y[b]) < dmin(y[c], y[d]) || dmax(y[c], y[d]) < dmin(y[a], y[b]))
         return 0;
     double o1 = orient(x[a], y[a], x[b], y[b], x[c], y[c]);
     double o2 = orient(x[a], y[a], x[b], y[b], x[d], y[d]);
