@@ -533,8 +533,11 @@ static int assemble(int n, const double *x, const double *y, double *A,
     unsigned char *same = flags, *cs = flags + N, *pc = flags + 2 * N, *need = flags + 3 * N;
     if (ref && ref->n != n)
         ref = NULL;
+    /* bitwise (memcmp, not ==): -0.0 == +0.0, but the copied entries must be those the
+     * same bits give */
     for (int k = 0; k <= n; k++)
-        same[k] = ref && x[k] == ref->x[k] && y[k] == ref->y[k];
+        same[k] = ref && memcmp(&x[k], &ref->x[k], sizeof *x) == 0 &&
+                  memcmp(&y[k], &ref->y[k], sizeof *y) == 0;
     for (int k = 0; k <= n; k++)
         cs[k] = same[k] && (k == 0 || same[k - 1]) && (k == n || same[k + 1]);
     for (int j = 0; j < n; j++)
