@@ -49,22 +49,6 @@ static const char *character(const double split[3], double *fb)
     return *fb >= CHAR_FRACTION ? "bending" : *fb <= 1 - CHAR_FRACTION ? "torsion" : "coupled";
 }
 
-/* Print a string as a JSON string literal (paths may hold quotes or backslashes). */
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        const unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
 int saw_gen_cmd_modes(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -154,7 +138,7 @@ int saw_gen_cmd_modes(int argc, char **argv)
     const double ea_len = saw_beam_node_s(b)[n];
     if (json) {
         printf("{\"command\": \"modes\", \"config\": ");
-        json_str(stdout, cfg);
+        saw_cli_json_str(stdout, cfg);
         printf(", \"config_sha256\": \"%s\", \"n_sections\": %d, \"ndof\": %d, \"ea_length_m\": %.17g,\n", hex, n,
                nd, ea_len);
         printf(" \"normalisation\": \"phi^T M phi = 1; tip_w [1/sqrt(kg)], tip_theta [1/(m sqrt(kg))]\",\n");

@@ -77,21 +77,6 @@ static int parse_alpha(const char *s, double *a0, double *step, int *count, saw_
     return SAW_OK;
 }
 
-static void json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
 int saw_gen_cmd_section(int argc, char **argv)
 {
     enum { O_AIRFOIL = 256, O_PANELS, O_ALPHA, O_TEF, O_LEF, O_TEH, O_LEH, O_SHAPE, O_MOM, O_CP,
@@ -190,7 +175,7 @@ int saw_gen_cmd_section(int argc, char **argv)
     double ac = saw_section_ac(s);
     if (json) {
         printf("{\"airfoil\": ");
-        json_string(stdout, af.name);
+        saw_cli_json_str(stdout, af.name);
         printf(", \"panels\": %d, \"tef_deg\": %.10g, \"lef_deg\": %.10g, \"te_hinge_xc\": %.10g, "
                "\"le_hinge_xc\": %.10g, \"shape\": \"%s\", \"moment_xc\": %.10g, \"ac_xc\": %.10g,\n"
                " \"rows\": [",

@@ -54,21 +54,6 @@ static int bad(const char *msg)
     return 2;
 }
 
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        const unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
 /* JSON has no NaN: print null. */
 static void json_num(FILE *f, const char *key, double v, int last)
 {
@@ -184,7 +169,7 @@ int saw_gen_cmd_solve(int argc, char **argv)
     const char *sname = saw_aero_status_name(r.status);
     if (json) {
         printf("{\n  \"command\": \"solve\",\n  \"config\": ");
-        json_str(stdout, cfg);
+        saw_cli_json_str(stdout, cfg);
         printf(",\n  \"tef_deg\": %.12g,\n  \"lef_deg\": %.12g,\n  \"alpha_deg\": %.12g,\n", pt.tef_deg,
                pt.lef_deg, pt.alpha_deg);
         printf("  \"speed_m_s\": %.12g,\n  \"p_rad_s\": %.12g,\n  \"wg_m_s\": %.12g,\n", pt.speed_m_s, pt.p_rad_s,

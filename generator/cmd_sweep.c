@@ -69,20 +69,6 @@ static void progress(long done, long total, void *ctx)
     saw_cli_progress(done, total, p->t0, p->quiet);
 }
 
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            fprintf(f, "\\%c", *s);
-        else if ((unsigned char)*s < 0x20)
-            fprintf(f, "\\u%04x", *s);
-        else
-            fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
 int saw_gen_cmd_sweep(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -197,9 +183,9 @@ int saw_gen_cmd_sweep(int argc, char **argv)
     long bad = res.n_points - res.count[SAW_AERO_CONVERGED];
     if (json) {
         printf("{\"output\": ");
-        json_str(stdout, out);
+        saw_cli_json_str(stdout, out);
         printf(", \"config\": ");
-        json_str(stdout, config);
+        saw_cli_json_str(stdout, config);
         printf(", \"config_sha256\": \"%s\", \"points\": %ld, \"converged\": %ld, "
                "\"not_converged\": %ld, \"diverged\": %ld, \"stalled\": %ld, \"threads\": %d, "
                "\"wall_time_s\": %.6g, \"points_per_s\": %.6g, \"stage_s\": {\"model\": %.6g, "

@@ -92,6 +92,29 @@ int saw_cli_int(const char *flag, const char *s, int *out, saw_error *err)
     return SAW_OK;
 }
 
+void saw_cli_json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        const unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
+        else
+            fputc(c, f);
+    }
+    fputc('"', f);
+}
+
+void saw_cli_json_num(FILE *f, double v, int digits)
+{
+    if (isfinite(v))
+        fprintf(f, "%.*g", digits, v);
+    else
+        fputs("null", f);
+}
+
 int saw_cli_out_open(saw_cli_out *o, const char *path, saw_error *err)
 {
     memset(o, 0, sizeof *o);

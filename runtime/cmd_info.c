@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cmd.h"
+#include "saw/cli.h"
 #include "saw/config.h"
 #include "saw/table.h"
 
@@ -26,30 +27,6 @@ static void usage(FILE *f)
             "  -h, --help         this help\n"
             "\n"
             "Exit status: 0 ok, 2 bad usage, or a table/config that cannot be used.\n");
-}
-
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; s && *s; s++) {
-        if (*s == '"' || *s == '\\')
-            fprintf(f, "\\%c", *s);
-        else if (*s == '\n')
-            fputs("\\n", f);
-        else if ((unsigned char)*s < 0x20)
-            fprintf(f, "\\u%04x", *s);
-        else
-            fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v))
-        fprintf(f, "%.17g", v);
-    else
-        fputs("null", f);
 }
 
 static const char *const status_names[4] = {"converged", "not_converged", "diverged", "stalled"};
@@ -131,7 +108,7 @@ int saw_sim_cmd_info(int argc, char **argv)
 
     if (json) {
         printf("{\"path\": ");
-        json_str(stdout, path);
+        saw_cli_json_str(stdout, path);
         printf(", \"schema_version\": %d, \"nodes\": %ld, \"axes\": [", SAW_TABLE_SCHEMA_VERSION,
                nn);
         for (int a = 0; a < SAW_TABLE_NAXES; a++) {
@@ -143,16 +120,16 @@ int saw_sim_cmd_info(int argc, char **argv)
                    saw_table_axis_uniform(t, a) ? "true" : "false");
             for (int i = 0; i < n; i++) {
                 printf("%s", i ? ", " : "");
-                json_num(stdout, v[i]);
+                saw_cli_json_num(stdout, v[i], 17);
             }
             printf("]}");
         }
         printf("], \"outputs\": [");
         for (int k = 0; k < SAW_TABLE_NOUT; k++) {
             printf("%s{\"name\": \"%s\", \"units\": ", k ? ", " : "", cols[k].name);
-            json_str(stdout, cols[k].units);
+            saw_cli_json_str(stdout, cols[k].units);
             printf(", \"description\": ");
-            json_str(stdout, cols[k].description);
+            saw_cli_json_str(stdout, cols[k].description);
             printf("}");
         }
         printf("], \"status\": {");
@@ -166,9 +143,9 @@ int saw_sim_cmd_info(int argc, char **argv)
             printf("%s\"%s\": ", i ? ", " : "", nm);
             const char *s = saw_table_attr(t, nm);
             if (s)
-                json_str(stdout, s);
+                saw_cli_json_str(stdout, s);
             else
-                json_num(stdout, saw_table_attr_num(t, nm));
+                saw_cli_json_num(stdout, saw_table_attr_num(t, nm), 17);
         }
         printf("}}\n");
     } else {

@@ -58,31 +58,8 @@ static void help(FILE *f)
             "             2 bad usage or input\n");
 }
 
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; s && *s; s++) {
-        const unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
 /* JSON has no infinity or NaN: both print as null (an infinite settling statistic means a
  * reference step never settled; untracked_windows counts those). */
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v))
-        fprintf(f, "%.10g", v);
-    else
-        fputs("null", f);
-}
-
 typedef struct progress_ctx {
     double t0, last;
     int quiet;
@@ -290,19 +267,19 @@ int saw_sim_cmd_mc(int argc, char **argv)
     const saw_mc_info *mi = saw_mc_metric_info();
     if (json) {
         printf("{\"output\": ");
-        json_str(stdout, out_path);
+        saw_cli_json_str(stdout, out_path);
         printf(", \"scenario\": ");
-        json_str(stdout, scn_path);
+        saw_cli_json_str(stdout, scn_path);
         printf(", \"strategy\": ");
-        json_str(stdout, meta.strategy);
+        saw_cli_json_str(stdout, meta.strategy);
         printf(", \"runs\": %ld, \"n_ok\": %ld, \"seed\": %llu, \"threads\": %d, \"wall_s\": %.4g, "
                "\"runs_per_s\": %.4g, \"w20_m_s\": %.6g, \"v_rev_m_s\": ",
                res->runs, res->n_ok, (unsigned long long)mo.seed, res->threads, res->wall_s,
                res->wall_s > 0 ? (double)res->runs / res->wall_s : 0.0, sc.w20_m_s);
-        json_num(stdout, res->v_rev_m_s);
+        saw_cli_json_num(stdout, res->v_rev_m_s, 10);
         printf(", \"first_error\": ");
         if (res->first_error[0])
-            json_str(stdout, res->first_error);
+            saw_cli_json_str(stdout, res->first_error);
         else
             printf("null");
         printf(", \"metrics\": {");
@@ -310,7 +287,7 @@ int saw_sim_cmd_mc(int argc, char **argv)
             printf("%s\"%s\": {\"units\": \"%s\"", k ? ", " : "", mi[k].name, mi[k].units);
             for (int s = 0; s < SAW_MC_NSTAT; s++) {
                 printf(", \"%s\": ", saw_mc_stat_names[s]);
-                json_num(stdout, res->stat[k][s]);
+                saw_cli_json_num(stdout, res->stat[k][s], 10);
             }
             printf(", \"worst_run\": %ld}", res->worst[k]);
         }

@@ -61,54 +61,32 @@ static void usage(FILE *f)
             "or input.\n");
 }
 
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v))
-        fprintf(f, "%.9g", v);
-    else
-        fputs("null", f);
-}
-
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; s && *s; s++) {
-        if (*s == '"' || *s == '\\')
-            fprintf(f, "\\%c", *s);
-        else if ((unsigned char)*s < 0x20)
-            fprintf(f, "\\u%04x", *s);
-        else
-            fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
 static void summary_json(FILE *f, const saw_scenario *sc, const saw_sim *sim,
                          const saw_sim_metrics *m, double wall_s, size_t rows)
 {
     fprintf(f, "{\"scenario\":");
-    json_str(f, sc->path);
+    saw_cli_json_str(f, sc->path);
     fprintf(f, ",\"strategy\":\"%s\",\"aero\":\"%s\",\"steps\":%ld,\"rows\":%zu,\"wall_s\":",
             saw_scenario_strategy_name(saw_sim_strategy(sim)),
             saw_scenario_aero_name(saw_sim_aero_mode(sim)), m->steps, rows);
-    json_num(f, wall_s);
+    saw_cli_json_num(f, wall_s, 9);
     fprintf(f, ",\"rms_err_deg_s\":");
-    json_num(f, m->rms_err_deg_s);
+    saw_cli_json_num(f, m->rms_err_deg_s, 9);
     fprintf(f, ",\"max_err_deg_s\":");
-    json_num(f, m->max_err_deg_s);
+    saw_cli_json_num(f, m->max_err_deg_s, 9);
     fprintf(f, ",\"max_err_settled_deg_s\":");
-    json_num(f, m->max_err_settled_deg_s);
+    saw_cli_json_num(f, m->max_err_settled_deg_s, 9);
     fprintf(f, ",\"settle_worst_s\":");
-    json_num(f, m->settle_worst_s);
+    saw_cli_json_num(f, m->settle_worst_s, 9);
     fprintf(f, ",\"windows_tracked\":%d,\"windows\":%d,\"saturated_s\":", m->n_tracked,
             m->n_windows);
-    json_num(f, m->saturated_s);
+    saw_cli_json_num(f, m->saturated_s, 9);
     fprintf(f, ",\"max_tef_deg\":");
-    json_num(f, m->max_tef_deg);
+    saw_cli_json_num(f, m->max_tef_deg, 9);
     fprintf(f, ",\"max_lef_deg\":");
-    json_num(f, m->max_lef_deg);
+    saw_cli_json_num(f, m->max_lef_deg, 9);
     fprintf(f, ",\"v_te_reversal_m_s\":");
-    json_num(f, m->v_rev_m_s);
+    saw_cli_json_num(f, m->v_rev_m_s, 9);
     fprintf(f, ",\"diverged\":%s,\"lookups\":%llu,\"clamped\":{\"tef\":%llu,\"lef\":%llu,"
                "\"alpha\":%llu,\"speed\":%llu},\"bad_cells\":%llu,\"step_windows\":[",
             m->diverged ? "true" : "false", (unsigned long long)m->lookups,
@@ -118,21 +96,21 @@ static void summary_json(FILE *f, const saw_scenario *sc, const saw_sim *sim,
     for (int i = 0; i < m->n_windows; i++) {
         const saw_sim_window *w = &m->win[i];
         fprintf(f, "%s{\"t0_s\":", i ? "," : "");
-        json_num(f, w->t0_s);
+        saw_cli_json_num(f, w->t0_s, 9);
         fprintf(f, ",\"t1_s\":");
-        json_num(f, w->t1_s);
+        saw_cli_json_num(f, w->t1_s, 9);
         fprintf(f, ",\"jump_deg_s\":");
-        json_num(f, w->jump_deg_s);
+        saw_cli_json_num(f, w->jump_deg_s, 9);
         fprintf(f, ",\"settle_s\":");
-        json_num(f, w->settle_s);
+        saw_cli_json_num(f, w->settle_s, 9);
         fprintf(f, ",\"max_err_after_deg_s\":");
-        json_num(f, w->max_err_after_deg_s);
+        saw_cli_json_num(f, w->max_err_after_deg_s, 9);
         fprintf(f, ",\"v_min_m_s\":");
-        json_num(f, w->v_min_m_s);
+        saw_cli_json_num(f, w->v_min_m_s, 9);
         fprintf(f, ",\"v_max_m_s\":");
-        json_num(f, w->v_max_m_s);
+        saw_cli_json_num(f, w->v_max_m_s, 9);
         fprintf(f, ",\"rev_margin\":");
-        json_num(f, w->rev_margin);
+        saw_cli_json_num(f, w->rev_margin, 9);
         fprintf(f, ",\"te_authority\":%s,\"tracked\":%s}", w->te_authority ? "true" : "false",
                 w->tracked ? "true" : "false");
     }

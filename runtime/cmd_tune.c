@@ -69,21 +69,6 @@ static int usage_error(const char *msg)
     return 2;
 }
 
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; s && *s; s++) {
-        const unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
 static void json_num(FILE *f, double v)
 {
     if (isfinite(v))
@@ -437,16 +422,16 @@ int saw_sim_cmd_tune(int argc, char **argv)
     const char *strat = saw_scenario_strategy_name(res.strategy);
     if (json) {
         printf("{\"output\": ");
-        json_str(stdout, out_path);
+        saw_cli_json_str(stdout, out_path);
         printf(", \"scenario\": ");
-        json_str(stdout, scn_path);
+        saw_cli_json_str(stdout, scn_path);
         printf(", \"tables\": ");
         if (tab_path)
-            json_str(stdout, tab_path);
+            saw_cli_json_str(stdout, tab_path);
         else
             printf("null");
         printf(", \"strategy\": ");
-        json_str(stdout, strat);
+        saw_cli_json_str(stdout, strat);
         printf(", \"speeds_m_s\": ");
         if (to.speeds) {
             printf("[");
@@ -473,7 +458,7 @@ int saw_sim_cmd_tune(int argc, char **argv)
             json_num(stdout, res.tuned.v[p]);
             printf(", \"searched\": %s, \"held\": ", (res.searched >> p) & 1 ? "true" : "false");
             if (res.held_why[p])
-                json_str(stdout, res.held_why[p]);
+                saw_cli_json_str(stdout, res.held_why[p]);
             else
                 printf("null");
             printf("}");

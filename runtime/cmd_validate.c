@@ -87,29 +87,6 @@ static void help(FILE *f)
             DEFAULT_POINTS, DEFAULT_PAIRS, DEFAULT_MAX_REL);
 }
 
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; s && *s; s++) {
-        const unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v))
-        fprintf(f, "%.10g", v);
-    else
-        fputs("null", f);
-}
-
 /* Four uniforms in (0, 1) for (seed, stream, index): Philox4x64-10, 53-bit mantissas. */
 static void uniforms4(uint64_t seed, uint64_t stream, uint64_t index, double u[4])
 {
@@ -572,7 +549,7 @@ int saw_sim_cmd_validate(int argc, char **argv)
 
     if (json) {
         printf("{\"tables\": ");
-        json_str(stdout, tab_path);
+        saw_cli_json_str(stdout, tab_path);
         printf(", \"points\": %d, \"pairs\": %d, \"seed\": %llu, \"evaluated\": %ld, "
                "\"skipped\": {\"bad_cell\": %ld, \"not_converged\": %ld, \"diverged\": %ld, "
                "\"stalled\": %ld, \"solver_error\": %ld}, \"max_rel_error\": %g, "
@@ -583,15 +560,15 @@ int saw_sim_cmd_validate(int argc, char **argv)
             const out_err *o = &oe[k];
             printf("%s\"%s\": {\"units\": \"%s\", \"checked\": %s, \"range\": ", k ? ", " : "",
                    cols[k].name, cols[k].units, checked[k] ? "true" : "false");
-            json_num(stdout, o->range);
+            saw_cli_json_num(stdout, o->range, 10);
             printf(", \"max_abs\": ");
-            json_num(stdout, o->n ? o->max_abs : NAN);
+            saw_cli_json_num(stdout, o->n ? o->max_abs : NAN, 10);
             printf(", \"rms_abs\": ");
-            json_num(stdout, o->n ? sqrt(o->sum2 / (double)o->n) : NAN);
+            saw_cli_json_num(stdout, o->n ? sqrt(o->sum2 / (double)o->n) : NAN, 10);
             printf(", \"max_rel\": ");
-            json_num(stdout, o->n ? o->max_abs / o->range : NAN);
+            saw_cli_json_num(stdout, o->n ? o->max_abs / o->range : NAN, 10);
             printf(", \"rms_rel\": ");
-            json_num(stdout, o->n ? sqrt(o->sum2 / (double)o->n) / o->range : NAN);
+            saw_cli_json_num(stdout, o->n ? sqrt(o->sum2 / (double)o->n) / o->range : NAN, 10);
             if (o->worst >= 0) {
                 const point_res *p = &pr[o->worst];
                 printf(", \"worst\": {\"point\": %ld, \"tef_deg\": %.10g, \"lef_deg\": %.10g, "
@@ -603,7 +580,7 @@ int saw_sim_cmd_validate(int argc, char **argv)
         printf("}");
         if (have_scn) {
             printf(", \"scenario\": {\"path\": ");
-            json_str(stdout, scn_path);
+            saw_cli_json_str(stdout, scn_path);
             printf(", \"rows\": %ld, \"ref_amp_deg_s\": %.10g, \"p_rms_deg_s\": %.10g, "
                    "\"p_max_deg_s\": %.10g, \"p_rms_rel\": %.10g, \"rms_err_table_deg_s\": %.10g, "
                    "\"rms_err_direct_deg_s\": %.10g, \"wall_table_s\": %.4g, \"wall_direct_s\": %.4g, "

@@ -17,6 +17,12 @@ void saw_cli_init(void);
 int saw_cli_double(const char *flag, const char *s, double *out, saw_error *err);
 int saw_cli_int(const char *flag, const char *s, int *out, saw_error *err);
 
+/* JSON output helpers: a string literal with quotes, backslashes and control characters
+ * escaped; a number with `digits` significant digits, or null when not finite (JSON has no
+ * NaN or infinity). */
+void saw_cli_json_str(FILE *f, const char *s);
+void saw_cli_json_num(FILE *f, double v, int digits);
+
 /* Atomic output: open "<path>.tmp.<pid>" in the target's folder; commit flushes, fsyncs,
  * closes and renames it onto path; abort closes and removes it. */
 typedef struct saw_cli_out {
