@@ -14,7 +14,8 @@ OPT     ?= -O2 -g
 SAN     ?=
 
 # Missing dependencies: install them when root, otherwise say how.
-DEPS_OK := $(shell pkg-config --exists $(PKGS) 2>/dev/null && test -f /usr/include/Random123/philox.h && echo yes)
+DEPS_OK := $(shell pkg-config --exists $(PKGS) 2>/dev/null && test -f /usr/include/Random123/philox.h \
+             && /usr/bin/python3 -c "import h5py, matplotlib, numpy" 2>/dev/null && echo yes)
 ifneq ($(DEPS_OK),yes)
   ifeq ($(shell id -u),0)
     $(info saw: installing missing Debian packages with tools/install-deps.sh)
