@@ -323,9 +323,14 @@ int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options 
     if (mode == SAW_AEROMODE_DIRECT && !(o && o->aero))
         return saw_error_set(err, SAW_E_INVAL,
                              "sim: aero = direct needs the direct solver (--config)");
-    saw_sim *s = calloc(1, sizeof *s);
+    /* Cache-line aligned and padded: Monte Carlo threads each step their own sim, and two
+     * sims sharing a line (one's turbulence state, the next one's cursors) would bounce it
+     * between the cores at every step (false sharing). */
+    const size_t line = 64, size = (sizeof(saw_sim) + line - 1) / line * line;
+    saw_sim *s = aligned_alloc(line, size);
     if (!s)
         return saw_error_set(err, SAW_E_NOMEM, "sim: out of memory");
+    memset(s, 0, size);
     s->sc = sc;
     s->stop = o ? o->stop : NULL;
     s->strategy = strategy;
