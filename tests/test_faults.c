@@ -311,15 +311,15 @@ Test(faults, sweep_write_error_enospc)
     free(before.data);
 }
 
-/* A grid of 21 x 11 x 9 x 3 = 6237 points: several seconds of work on 2 cores (the sweep
- * stops at the signal, so the test does not pay for them), so a signal at 0.5 s lands
- * inside the sweep. */
+/* A grid of 21 x 11 x 15 x 161 = 557 865 points: ~7 s of work on 2 idle cores at -O2 (far
+ * more under the sanitizers; the sweep stops at the signal, so the test does not pay for
+ * it), so a signal at 0.5 s lands inside the sweep however fast the machine or the code. */
 static void sweep_signal(int sig)
 {
     sweep_tiny("t.h5");
     blob before = slurp(in_dir("t.h5"));
     write_config(in_dir("big.ini"), "tef_deg = -10:1:10\nlef_deg = -10:2:10\n"
-                                    "alpha_deg = -4:1:4\nspeed_m_s = 30, 55, 80\n");
+                                    "alpha_deg = -4:1:10\nspeed_m_s = 20:0.5:100\n");
     fault f = {.sig = sig, .sig_after_s = 0.5};
     outcome o = sweep_with(&f, "big.ini");
     cr_assert(o.signalled_early, "the sweep finished before the signal: enlarge the grid");
@@ -461,10 +461,12 @@ Test(faults, run_csv_write_error_enospc)
     free(before.data);
 }
 
-/* dt = 0.1 ms: ten times the paper's steps, so the signal lands inside the run. */
+/* dt = 2 us: 25 million steps, ~8 s at -O2 (the run stops at the signal), so the signal
+ * at 0.5 s lands inside the run however fast the machine; rows every 500 steps keep the
+ * CSV at the paper run's size. */
 static void run_signal(int sig)
 {
-    blob before = run_setup("dt_s = 0.0001\nrecord_every = 10");
+    blob before = run_setup("dt_s = 0.000002\nrecord_every = 500");
     fault f = {.sig = sig, .sig_after_s = 0.5};
     outcome o = run_with(&f);
     cr_assert(o.signalled_early, "the run finished before the signal");
