@@ -9,7 +9,6 @@
 
 #include "cmd.h"
 #include "saw/cli.h"
-#include "saw/config.h"
 #include "saw/table.h"
 
 static void usage(FILE *f)
@@ -63,24 +62,8 @@ int saw_sim_cmd_info(int argc, char **argv)
     const char *path = argv[optind];
     saw_error err;
     saw_error_clear(&err);
-    char hash[65];
-    saw_table_load_options lo = {NULL};
-    if (config) {
-        saw_wing w;
-        if (saw_config_load(&w, config, &err) != SAW_OK) {
-            fprintf(stderr, "saw-sim info: %s\n", err.msg);
-            return 2;
-        }
-        int rc = saw_config_hash(&w, hash, &err);
-        saw_config_free(&w);
-        if (rc != SAW_OK) {
-            fprintf(stderr, "saw-sim info: %s\n", err.msg);
-            return 2;
-        }
-        lo.config_sha256 = hash;
-    }
     saw_table *t = NULL;
-    if (saw_table_load(&t, path, &lo, &err) != SAW_OK) {
+    if (saw_table_load_for_config(&t, path, config, &err) != SAW_OK) {
         fprintf(stderr, "saw-sim info: %s\n", err.msg);
         return 2;
     }

@@ -18,6 +18,8 @@
  */
 #include "saw/table.h"
 
+#include "saw/config.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -906,4 +908,23 @@ int saw_table_set_kernel(saw_table *t, const char *name, saw_error *err)
     return saw_error_set(err, SAW_E_INVAL,
                          "table kernel '%s' not available on this CPU/build (sse2 always is)",
                          name);
+}
+
+int saw_table_load_for_config(saw_table **out, const char *path, const char *config_path,
+                              saw_error *err)
+{
+    char hash[65];
+    saw_table_load_options lo = {NULL};
+    if (config_path) {
+        saw_wing w;
+        int rc = saw_config_load(&w, config_path, err);
+        if (rc != SAW_OK)
+            return rc;
+        rc = saw_config_hash(&w, hash, err);
+        saw_config_free(&w);
+        if (rc != SAW_OK)
+            return rc;
+        lo.config_sha256 = hash;
+    }
+    return saw_table_load(out, path, &lo, err);
 }

@@ -76,6 +76,12 @@ int saw_table_load(saw_table **out, const char *path, const saw_table_load_optio
                    saw_error *err);
 void saw_table_free(saw_table *t);
 
+/* saw_table_load, refusing the table as stale unless it was generated from the wing config
+ * at config_path (its canonical SHA-256 must equal the table's); config_path NULL: no
+ * staleness check. Config errors come back as from saw_config_load. */
+int saw_table_load_for_config(saw_table **out, const char *path, const char *config_path,
+                              saw_error *err);
+
 int saw_table_axis_len(const saw_table *t, int axis);
 const double *saw_table_axis(const saw_table *t, int axis);
 const double *saw_table_data(const saw_table *t);   /* node-major, SAW_TABLE_NOUT per node */
