@@ -21,6 +21,7 @@
 #include "cmd.h"
 #include "saw/aero.h"
 #include "saw/cli.h"
+#include "saw/io.h"
 #include "saw/config.h"
 
 #define DEFAULT_CONFIG "tables/default.ini"
@@ -202,14 +203,14 @@ int saw_gen_cmd_curves(int argc, char **argv)
     }
     saw_aero_model *m = NULL;
     saw_aero_solver *s = NULL;
-    saw_cli_out o;
+    saw_io_out o;
     int opened = 0, status = 0, rows = 0;
     double vc = NAN;
     rc = saw_aero_model_create(&m, w, &err);
     if (!rc)
         rc = saw_aero_solver_create(&s, m, &err);
     if (!rc) {
-        rc = saw_cli_out_open(&o, out, &err);
+        rc = saw_io_out_begin(&o, out, 1, &err);
         opened = !rc;
         if (rc) { /* an output path that cannot be created is bad input */
             status = 2;
@@ -225,7 +226,7 @@ int saw_gen_cmd_curves(int argc, char **argv)
         rc = saw_error_set(&err, SAW_E_IO, "%s: write failed", out);
     if (!rc) {
         opened = 0;
-        rc = saw_cli_out_commit(&o, &err);
+        rc = saw_io_out_commit(&o, &err);
     }
     if (rc) {
         status = rc == SAW_E_INVAL ? 2 : 1;
@@ -243,7 +244,7 @@ int saw_gen_cmd_curves(int argc, char **argv)
     }
 done:
     if (opened)
-        saw_cli_out_abort(&o);
+        saw_io_out_abort(&o);
     if (status)
         fprintf(stderr, NAME ": %s\n", err.msg);
     saw_aero_solver_free(s);

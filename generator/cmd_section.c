@@ -11,6 +11,7 @@
 
 #include "cmd.h"
 #include "saw/cli.h"
+#include "saw/io.h"
 #include "saw/section.h"
 
 #define PI 3.14159265358979323846
@@ -151,9 +152,9 @@ int saw_gen_cmd_section(int argc, char **argv)
     }
     int np = saw_section_npanels(s);
     if (cp_path) {
-        saw_cli_out out;
+        saw_io_out out;
         double *buf = malloc((size_t)3 * np * sizeof *buf);
-        rc = buf ? saw_cli_out_open(&out, cp_path, &err)
+        rc = buf ? saw_io_out_begin(&out, cp_path, 1, &err)
                  : saw_error_set(&err, SAW_E_NOMEM, "out of memory");
         if (rc == SAW_OK) {
             fprintf(out.fp, "alpha_deg,x,y,cp\n");
@@ -163,7 +164,7 @@ int saw_gen_cmd_section(int argc, char **argv)
                 for (int j = 0; j < np; j++)
                     fprintf(out.fp, "%.10g,%.10g,%.10g,%.10g\n", a, buf[j], buf[np + j], buf[2 * np + j]);
             }
-            rc = saw_cli_out_commit(&out, &err);
+            rc = saw_io_out_commit(&out, &err);
         }
         free(buf);
         if (rc) { /* a path that cannot be created is bad input; a failed write is not */

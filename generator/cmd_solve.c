@@ -13,6 +13,7 @@
 #include "cmd.h"
 #include "saw/aero.h"
 #include "saw/cli.h"
+#include "saw/io.h"
 #include "saw/config.h"
 
 #define DEFAULT_CONFIG "tables/default.ini"
@@ -67,19 +68,19 @@ static void json_num(FILE *f, const char *key, double v, int last)
  * writing fails. */
 static int write_stations(const char *path, const saw_aero_station *st, int n, saw_error *err)
 {
-    saw_cli_out o;
-    if (saw_cli_out_open(&o, path, err))
+    saw_io_out o;
+    if (saw_io_out_begin(&o, path, 1, err))
         return 2;
     fprintf(o.fp, "s_m,y_m,w_m,theta_deg,alpha_n_deg,cl,lift_N_m\n");
     for (int e = 0; e < n; e++)
         fprintf(o.fp, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", st[e].s_m, st[e].y_m, st[e].w_m,
                 st[e].theta_deg, st[e].alpha_n_deg, st[e].cl, st[e].lift_N_m);
     if (ferror(o.fp)) {
-        saw_cli_out_abort(&o);
+        saw_io_out_abort(&o);
         saw_error_set(err, SAW_E_IO, "%s: write failed", path);
         return 1;
     }
-    return saw_cli_out_commit(&o, err) ? 1 : 0;
+    return saw_io_out_commit(&o, err) ? 1 : 0;
 }
 
 int saw_gen_cmd_solve(int argc, char **argv)

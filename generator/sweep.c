@@ -7,6 +7,7 @@
  * parallel region touches only its own solver workspace and disjoint output slots.
  */
 #include "saw/sweep.h"
+#include "saw/io.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -337,9 +338,10 @@ int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *dat
     int rc = check_grid(path, g, err);
     if (rc != SAW_OK)
         return rc;
-    char tmp[1100];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
-        return saw_error_set(err, SAW_E_INVAL, "%s: path too long", path);
+    saw_io_out out;
+    if ((rc = saw_io_out_begin(&out, path, 0, err)) != SAW_OK)
+        return rc;
+    const char *tmp = out.tmp;
 
     /* Failures become saw_error messages; the automatic stack print is process-wide state
      * of the library, so it is set here on every call rather than assumed. */
@@ -348,12 +350,12 @@ int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *dat
     w.file = -1;
     for (int k = 0; k < SAW_TABLE_NAXES; k++)
         w.axis[k] = -1;
-    w.file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    w.file = H5Fcreate(tmp, H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
     if (w.file < 0) {
         int e = errno;
-        rc = saw_error_set(err, SAW_E_IO, "%s: cannot create: %s (%s)", tmp, h5_reason(w.why),
+        rc = saw_error_set(err, SAW_E_IO, "%s: cannot create: %s (%s)", path, h5_reason(w.why),
                            strerror(e));
-        remove(tmp); /* H5Fcreate may fail after creating it (e.g. no space for the superblock) */
+        saw_io_out_abort(&out); /* H5Fcreate may fail after creating it (no space) */
         return rc;
     }
     rc = write_body(&w, path, g, data, status, iterations, a, err);
@@ -363,22 +365,13 @@ int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *dat
     if (H5Fclose(w.file) < 0 && rc == SAW_OK)
         rc = saw_error_set(err, SAW_E_HDF5, "%s: cannot close: %s", tmp, h5_reason(w.why));
 
-    /* Make the bytes durable before the name points at them. */
-    if (rc == SAW_OK) {
-        int fd = open(tmp, O_RDONLY);
-        if (fd < 0 || fsync(fd) != 0)
-            rc = saw_error_set(err, SAW_E_IO, "%s: cannot sync: %s", tmp, strerror(errno));
-        if (fd >= 0)
-            close(fd);
-    }
     if (rc == SAW_OK && stop && *stop)
         rc = saw_error_set(err, SAW_E_INTR, "%s: interrupted; earlier file left untouched", path);
-    if (rc == SAW_OK && rename(tmp, path) != 0)
-        rc = saw_error_set(err, SAW_E_IO, "%s: cannot rename into place: %s", path,
-                           strerror(errno));
-    if (rc != SAW_OK)
-        remove(tmp);
-    return rc;
+    if (rc != SAW_OK) {
+        saw_io_out_abort(&out);
+        return rc;
+    }
+    return saw_io_out_commit(&out, err); /* durable before the name points at it */
 }
 
 /* ---------------------------------------------------------------------------------------

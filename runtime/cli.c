@@ -2,6 +2,7 @@
  * cli.c -- helpers shared by the programs (see saw/cli.h).
  */
 #include "saw/cli.h"
+#include "saw/io.h"
 
 #include <errno.h>
 #include <hdf5.h>
@@ -26,19 +27,18 @@ void saw_cli_init(void)
      * The programs close every file they write; nothing is lost. Must precede any other
      * HDF5 call (it is a no-op after). */
     H5dont_atexit();
+    signal(SIGXFSZ, SIG_IGN);
 }
 
 /* Signal-handler state: a process-wide thing by nature (one handler per signal), set once
  * by the command before any thread exists, read only by the handler. */
 static char intr_msg[1400];
 static size_t intr_len;
-static char intr_tmp[1100];
 
 static void on_interrupt(int sig)
 {
     (void)sig;
-    if (intr_tmp[0])
-        unlink(intr_tmp);
+    saw_io_signal_cleanup();
     ssize_t w = write(2, intr_msg, intr_len);
     (void)w;
     _exit(1);
@@ -46,9 +46,7 @@ static void on_interrupt(int sig)
 
 void saw_cli_interrupt_exit(const char *cmd, const char *out_path)
 {
-    intr_tmp[0] = '\0';
     if (out_path) {
-        snprintf(intr_tmp, sizeof intr_tmp, "%s.tmp.%ld", out_path, (long)getpid());
         snprintf(intr_msg, sizeof intr_msg,
                  "%s: interrupted; %s not written (an earlier file is left untouched)\n", cmd,
                  out_path);
@@ -113,53 +111,6 @@ void saw_cli_json_num(FILE *f, double v, int digits)
         fprintf(f, "%.*g", digits, v);
     else
         fputs("null", f);
-}
-
-int saw_cli_out_open(saw_cli_out *o, const char *path, saw_error *err)
-{
-    memset(o, 0, sizeof *o);
-    if (strlen(path) >= sizeof o->path)
-        return saw_error_set(err, SAW_E_INVAL, "%s: path too long", path);
-    strcpy(o->path, path);
-    snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", path, (long)getpid());
-    o->fp = fopen(o->tmp, "w");
-    if (!o->fp)
-        return saw_error_set(err, SAW_E_IO, "%s: cannot create: %s", o->tmp, strerror(errno));
-    return SAW_OK;
-}
-
-int saw_cli_out_commit(saw_cli_out *o, saw_error *err)
-{
-    int bad = ferror(o->fp);
-    if (fflush(o->fp) != 0)
-        bad = 1;
-    if (!bad && fsync(fileno(o->fp)) != 0)
-        bad = 1;
-    int saved = errno;
-    if (fclose(o->fp) != 0)
-        bad = 1, saved = errno;
-    o->fp = NULL;
-    if (bad) {
-        remove(o->tmp);
-        return saw_error_set(err, SAW_E_IO, "%s: write failed: %s", o->path, strerror(saved));
-    }
-    if (rename(o->tmp, o->path) != 0) {
-        saved = errno;
-        remove(o->tmp);
-        return saw_error_set(err, SAW_E_IO, "%s: cannot rename into place: %s", o->path,
-                             strerror(saved));
-    }
-    return SAW_OK;
-}
-
-void saw_cli_out_abort(saw_cli_out *o)
-{
-    if (o->fp) {
-        fclose(o->fp);
-        o->fp = NULL;
-    }
-    if (o->tmp[0])
-        remove(o->tmp);
 }
 
 double saw_cli_now(void)

@@ -17,6 +17,7 @@
 
 #include "cmd.h"
 #include "saw/cli.h"
+#include "saw/io.h"
 #include "saw/config.h"
 #include "saw/direct.h"
 #include "saw/scenario.h"
@@ -157,8 +158,8 @@ static void summary_text(FILE *f, const saw_scenario *sc, const saw_sim *sim,
 
 static int write_csv(const char *path, const saw_sim_trace *tr, saw_error *err)
 {
-    saw_cli_out o;
-    int rc = saw_cli_out_open(&o, path, err);
+    saw_io_out o;
+    int rc = saw_io_out_begin(&o, path, 1, err);
     if (rc)
         return rc;
     for (int c = 0; c < SAW_SIM_NCOL; c++)
@@ -166,7 +167,7 @@ static int write_csv(const char *path, const saw_sim_trace *tr, saw_error *err)
     fputc('\n', o.fp);
     for (size_t i = 0; i < tr->n_rows; i++) {
         if ((i & 1023) == 0 && stop_flag) {
-            saw_cli_out_abort(&o);
+            saw_io_out_abort(&o);
             return saw_error_set(err, SAW_E_INTR, "interrupted");
         }
         const double *r = tr->rows + i * SAW_SIM_NCOL;
@@ -174,7 +175,7 @@ static int write_csv(const char *path, const saw_sim_trace *tr, saw_error *err)
             fprintf(o.fp, "%s%.10g", c ? "," : "", r[c]);
         fputc('\n', o.fp);
     }
-    return saw_cli_out_commit(&o, err);
+    return saw_io_out_commit(&o, err);
 }
 
 int saw_sim_cmd_run(int argc, char **argv)

@@ -13,6 +13,7 @@
 
 #include "cmd.h"
 #include "saw/cli.h"
+#include "saw/io.h"
 #include "saw/scenario.h"
 #include "saw/table.h"
 #include "saw/tune.h"
@@ -406,14 +407,14 @@ int saw_sim_cmd_tune(int argc, char **argv)
     }
     if (!pc.ended) /* converged before the budget: close the bar */
         saw_cli_progress(to.nm.max_evals, to.nm.max_evals, pc.t0, pc.quiet);
-    saw_cli_out out;
-    if ((rc = saw_cli_out_open(&out, out_path, &err))) {
+    saw_io_out out;
+    if ((rc = saw_io_out_begin(&out, out_path, 1, &err))) {
         fprintf(stderr, NAME ": %s\n", err.msg);
         status = 2;
         goto done;
     }
     fputs(res.text, out.fp);
-    if ((rc = saw_cli_out_commit(&out, &err))) {
+    if ((rc = saw_io_out_commit(&out, &err))) {
         fprintf(stderr, NAME ": %s\n", err.msg);
         status = 1;
         goto done;

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "saw/cli.h"
+#include "saw/io.h"
 
 static const saw_mc_info metric_info[SAW_MC_NMETRIC] = {
     {"rms_err_deg_s", "deg/s", "RMS of the roll-rate tracking error p - p_ref over the run"},
@@ -497,19 +498,20 @@ static void dset_close(hid_t d)
 int saw_mc_write_h5(const saw_mc_result *r, const saw_mc_meta *meta, const char *path,
                     saw_error *err)
 {
-    char tmp[1100];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
-        return saw_error_set(err, SAW_E_INVAL, "%s: path too long", path);
+    saw_io_out out;
+    int orc = saw_io_out_begin(&out, path, 0, err);
+    if (orc != SAW_OK)
+        return orc;
     h5w w = {.file = -1, .ocpl_d = -1, .ocpl_g = -1, .bad = 0};
     H5E_auto2_t fn;
     void *fn_data;
     H5Eget_auto2(H5E_DEFAULT, &fn, &fn_data);
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* library code never prints */
-    w.file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    w.file = H5Fcreate(out.tmp, H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
     if (w.file < 0) {
         H5Eset_auto2(H5E_DEFAULT, fn, fn_data);
-        remove(tmp); /* H5Fcreate may fail after creating it (e.g. no space for the superblock) */
-        return saw_error_set(err, SAW_E_IO, "%s: cannot create the HDF5 file", tmp);
+        saw_io_out_abort(&out); /* H5Fcreate may fail after creating it (no space) */
+        return saw_error_set(err, SAW_E_IO, "%s: cannot create the HDF5 file", path);
     }
     w.ocpl_d = H5Pcreate(H5P_DATASET_CREATE);
     w.ocpl_g = H5Pcreate(H5P_GROUP_CREATE);
@@ -599,12 +601,8 @@ int saw_mc_write_h5(const saw_mc_result *r, const saw_mc_meta *meta, const char 
         w.bad = 1;
     H5Eset_auto2(H5E_DEFAULT, fn, fn_data);
     if (w.bad) {
-        remove(tmp);
+        saw_io_out_abort(&out);
         return saw_error_set(err, SAW_E_HDF5, "%s: writing the Monte Carlo results failed", path);
     }
-    if (rename(tmp, path) != 0) {
-        remove(tmp);
-        return saw_error_set(err, SAW_E_IO, "%s: cannot rename into place", path);
-    }
-    return SAW_OK;
+    return saw_io_out_commit(&out, err);
 }

@@ -10,7 +10,10 @@
 #include "saw/error.h"
 
 /* Program start-up: pin a threaded BLAS (OpenBLAS) to one thread -- saw's matrices are
- * small and its parallelism is OpenMP over points, so BLAS threads only oversubscribe. */
+ * small and its parallelism is OpenMP over points, so BLAS threads only oversubscribe --
+ * and ignore SIGXFSZ, so that a write past the file-size limit (ulimit -f) fails with EFBIG
+ * and takes the ordinary error path (temporary removed, one-line message, exit 1) instead
+ * of killing the process with the temporary left behind. */
 void saw_cli_init(void);
 
 /* Parse a finite double / int from s; on failure "flag: expected a number, got 's'". */
@@ -23,17 +26,6 @@ int saw_cli_int(const char *flag, const char *s, int *out, saw_error *err);
 void saw_cli_json_str(FILE *f, const char *s);
 void saw_cli_json_num(FILE *f, double v, int digits);
 
-/* Atomic output: open "<path>.tmp.<pid>" in the target's folder; commit flushes, fsyncs,
- * closes and renames it onto path; abort closes and removes it. */
-typedef struct saw_cli_out {
-    FILE *fp;
-    char path[1024];
-    char tmp[1100];
-} saw_cli_out;
-int saw_cli_out_open(saw_cli_out *o, const char *path, saw_error *err);
-int saw_cli_out_commit(saw_cli_out *o, saw_error *err);
-void saw_cli_out_abort(saw_cli_out *o);
-
 /* Progress bar on stderr when it is a terminal and !quiet: points done, rate, time left.
  * t0 from saw_cli_now(). */
 double saw_cli_now(void); /* [s] monotonic clock */
@@ -42,7 +34,7 @@ void saw_cli_progress(long done, long total, double t0, int quiet);
 /* Added for issue 9 (reliability); declarations only appended below this line. */
 
 /* For commands that compute first and write one output at the end (saw-sim run, mc):
- * SIGINT / SIGTERM remove "<out_path>.tmp.<pid>" if it exists, print
+ * SIGINT / SIGTERM remove the temporaries of outputs being written (saw_io), print
  * "<cmd>: interrupted; <out_path> not written (an earlier file is left untouched)" on
  * stderr and _exit(1) -- all async-signal-safe, and without HDF5's exit handlers, which
  * may touch a half-written file. The default action would kill the process silently (and
