@@ -10,6 +10,7 @@
  * surface so that panels shrink towards the LE and the TE.
  */
 #include "saw/airfoil.h"
+#include "saw/io.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -424,9 +425,17 @@ static void normalise(saw_airfoil *af)
 
 static int load_dat(saw_airfoil *af, const char *path, saw_error *err)
 {
-    FILE *fp = fopen(path, "r");
-    if (!fp)
-        return saw_error_set(err, SAW_E_IO, "%s: cannot open: %s", path, strerror(errno));
+    char *text = NULL;
+    size_t text_len = 0;
+    int rrc = saw_io_read(path, SAW_IO_TEXT_MAX, SAW_IO_TEXT, &text, &text_len, err);
+    if (rrc != SAW_OK)
+        return rrc;
+    saw_io_text_lines(text, &text_len);
+    FILE *fp = fmemopen(text, text_len ? text_len : 1, "r"); /* the bytes read, once */
+    if (!fp) {
+        free(text);
+        return saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", path);
+    }
     char buf[4096];
     int cap = 256, n = 0, lineno = 0, rc = SAW_OK, named = 0;
     double *x = malloc(cap * sizeof *x), *y = malloc(cap * sizeof *y);
@@ -524,6 +533,7 @@ static int load_dat(saw_airfoil *af, const char *path, saw_error *err)
     }
 done:
     fclose(fp);
+    free(text);
     free(x);
     free(y);
     free(ln);

@@ -201,6 +201,13 @@ int saw_gen_cmd_curves(int argc, char **argv)
         fprintf(stderr, NAME ": %s\n", err.msg);
         return rc == SAW_E_NOMEM ? 1 : 2;
     }
+    const char *inputs[] = {cfg, w->airfoil};
+    if (saw_io_check_output("-o", out, inputs, 2, &err)) {
+        fprintf(stderr, NAME ": %s\n", err.msg);
+        saw_config_free(w);
+        free(w);
+        return 2;
+    }
     saw_aero_model *m = NULL;
     saw_aero_solver *s = NULL;
     saw_io_out o;

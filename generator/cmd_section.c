@@ -140,6 +140,8 @@ int saw_gen_cmd_section(int argc, char **argv)
         saw_error_set(&err, SAW_E_INVAL, "--moment-xc: must be in [-1, 2], got %g", xref);
         return fail(2, err.msg);
     }
+    if (cp_path && saw_io_check_output("--cp", cp_path, &spec, 1, &err))
+        return fail(2, err.msg);
     saw_airfoil af;
     rc = saw_airfoil_load(&af, spec, &err);
     if (rc)

@@ -18,6 +18,7 @@
 #include "cmd.h"
 #include "saw/cli.h"
 #include "saw/config.h"
+#include "saw/io.h"
 #include "saw/sweep.h"
 
 static volatile sig_atomic_t stop_flag; /* set by the signal handler, polled by the sweep */
@@ -91,9 +92,8 @@ int saw_gen_cmd_sweep(int argc, char **argv)
             out = optarg;
             break;
         case 't':
-            if (saw_cli_int("--threads", optarg, &threads, &err) != SAW_OK || threads < 1) {
-                fprintf(stderr, "saw-gen sweep: %s\n",
-                        err.msg[0] ? err.msg : "--threads: must be >= 1");
+            if (saw_cli_int_range("--threads", optarg, 1, SAW_CLI_MAX_THREADS, &threads, &err)) {
+                fprintf(stderr, "saw-gen sweep: %s\n", err.msg);
                 return 2;
             }
             break;
@@ -141,6 +141,12 @@ int saw_gen_cmd_sweep(int argc, char **argv)
     saw_wing wing;
     if (saw_config_load(&wing, config, &err) != SAW_OK) {
         fprintf(stderr, "saw-gen sweep: %s\n", err.msg);
+        return 2;
+    }
+    const char *inputs[] = {config, wing.airfoil};
+    if (saw_io_check_output("-o", out, inputs, 2, &err) != SAW_OK) {
+        fprintf(stderr, "saw-gen sweep: %s\n", err.msg);
+        saw_config_free(&wing);
         return 2;
     }
 

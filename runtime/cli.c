@@ -90,6 +90,33 @@ int saw_cli_int(const char *flag, const char *s, int *out, saw_error *err)
     return SAW_OK;
 }
 
+int saw_cli_int_range(const char *flag, const char *s, long lo, long hi, int *out,
+                      saw_error *err)
+{
+    int v = 0, rc = saw_cli_int(flag, s, &v, err);
+    if (rc != SAW_OK)
+        return rc;
+    if (v < lo || v > hi)
+        return saw_error_set(err, SAW_E_INVAL, "%s: must be in [%ld, %ld], got %s", flag, lo, hi,
+                             s);
+    *out = v;
+    return SAW_OK;
+}
+
+int saw_cli_double_range(const char *flag, const char *s, double lo, double hi, double *out,
+                         saw_error *err)
+{
+    double v = 0;
+    int rc = saw_cli_double(flag, s, &v, err);
+    if (rc != SAW_OK)
+        return rc;
+    if (!(v >= lo && v <= hi))
+        return saw_error_set(err, SAW_E_INVAL, "%s: must be in [%g, %g], got %s", flag, lo, hi,
+                             s);
+    *out = v;
+    return SAW_OK;
+}
+
 void saw_cli_json_str(FILE *f, const char *s)
 {
     fputc('"', f);

@@ -12,6 +12,7 @@
 
 #include "cmd.h"
 #include "saw/cli.h"
+#include "saw/io.h"
 #include "saw/mc.h"
 #include "saw/scenario.h"
 #include "saw/sim.h"
@@ -141,8 +142,7 @@ int saw_sim_cmd_mc(int argc, char **argv)
                 rc = saw_error_set(&err, SAW_E_INVAL, "--seed: must be an integer in [0, 2^53], got '%s'", optarg);
             break;
         case O_THR:
-            if ((rc = saw_cli_int("--threads", optarg, &iv, &err)) == SAW_OK && iv < 1)
-                rc = saw_error_set(&err, SAW_E_INVAL, "--threads: must be >= 1, got %d", iv);
+            rc = saw_cli_int_range("--threads", optarg, 1, SAW_CLI_MAX_THREADS, &iv, &err);
             mo.threads = iv;
             break;
         case O_ENV:
@@ -228,6 +228,12 @@ int saw_sim_cmd_mc(int argc, char **argv)
             status = rc == SAW_E_NOMEM ? 1 : 2;
             goto done;
         }
+    }
+    const char *inputs[] = {scn_path, tab_path};
+    if (saw_io_check_output("-o", out_path, inputs, 2, &err)) {
+        fprintf(stderr, NAME ": %s\n", err.msg);
+        status = 2;
+        goto done;
     }
     mo.seed = seed_d >= 0 ? (uint64_t)seed_d : sc.seed;
     progress_ctx pc = {saw_cli_now(), 0.0, quiet};

@@ -265,8 +265,12 @@ int saw_sim_cmd_run(int argc, char **argv)
     memset(&wing, 0, sizeof wing);
     if (saw_scenario_load(&sc, spath, &err))
         goto done_noscn;
-    if (mode < 0)
-        mode = sc.aero;
+    if (mode >= 0 && mode != sc.aero) {
+        saw_scenario_set ov = {"sim", "aero", saw_scenario_aero_name(mode)};
+        if (saw_scenario_override(&sc, &ov, 1, &err))
+            goto done;
+    }
+    mode = sc.aero;
     char hash[65];
     if (cpath) {
         if (saw_config_load(&wing, cpath, &err))
@@ -283,6 +287,9 @@ int saw_sim_cmd_run(int argc, char **argv)
         saw_error_set(&err, SAW_E_INVAL, "--config: required with --aero direct");
         goto done;
     }
+    const char *inputs[] = {spath, tpath, cpath, have_wing ? wing.airfoil : NULL};
+    if (saw_io_check_output("-o", out, inputs, 4, &err))
+        goto done;
     if (tpath) {
         saw_table_load_options lo = {have_wing ? hash : NULL};
         if (saw_table_load(&tab, tpath, &lo, &err))

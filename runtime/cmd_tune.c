@@ -307,8 +307,7 @@ int saw_sim_cmd_tune(int argc, char **argv)
             to.margin = dv;
             break;
         case O_THR:
-            if ((rc = saw_cli_int("--threads", optarg, &iv, &err)) == SAW_OK && iv < 1)
-                rc = saw_error_set(&err, SAW_E_INVAL, "--threads: must be >= 1, got %d", iv);
+            rc = saw_cli_int_range("--threads", optarg, 1, SAW_CLI_MAX_THREADS, &iv, &err);
             to.threads = iv;
             break;
         case 'h': help(stdout); return 0;
@@ -395,6 +394,12 @@ int saw_sim_cmd_tune(int argc, char **argv)
             status = rc == SAW_E_NOMEM ? 1 : 2;
             goto done;
         }
+    }
+    const char *inputs[] = {scn_path, tab_path};
+    if (out_path && saw_io_check_output("-o", out_path, inputs, 2, &err)) {
+        fprintf(stderr, NAME ": %s\n", err.msg);
+        status = 2;
+        goto done;
     }
     progress_ctx pc = {saw_cli_now(), 0.0, quiet || json, 0};
     to.progress = progress;

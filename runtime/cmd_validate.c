@@ -152,14 +152,18 @@ static int compare_scenario(const char *path, const saw_table *tab, const saw_wi
     int rc = saw_scenario_load(&sc, path, err);
     if (rc)
         return rc;
+    char dt_txt[32], dur_txt[32];
+    snprintf(dt_txt, sizeof dt_txt, "%.17g", dt);
+    snprintf(dur_txt, sizeof dur_txt, "%.17g", duration);
+    saw_scenario_set ov[2];
+    int n_ov = 0;
     if (dt > 0)
-        sc.dt_s = dt;
+        ov[n_ov++] = (saw_scenario_set){"sim", "dt_s", dt_txt};
     if (duration > 0)
-        sc.duration_s = duration;
-    if (sc.dt_s > sc.duration_s) {
+        ov[n_ov++] = (saw_scenario_set){"sim", "duration_s", dur_txt};
+    if (n_ov && (rc = saw_scenario_override(&sc, ov, n_ov, err)) != SAW_OK) {
         saw_scenario_free(&sc);
-        return saw_error_set(err, SAW_E_INVAL, "%s: dt %g s exceeds the duration %g s", path,
-                             sc.dt_s, sc.duration_s);
+        return rc;
     }
     memset(c, 0, sizeof *c);
     saw_sim *st = NULL, *sd = NULL;
@@ -282,8 +286,7 @@ int saw_sim_cmd_validate(int argc, char **argv)
                 rc = saw_error_set(&err, SAW_E_INVAL, "--pairs: must be >= 1, got %d", pairs);
             break;
         case O_THR:
-            if ((rc = saw_cli_int("--threads", optarg, &threads, &err)) == SAW_OK && threads < 1)
-                rc = saw_error_set(&err, SAW_E_INVAL, "--threads: must be >= 1, got %d", threads);
+            rc = saw_cli_int_range("--threads", optarg, 1, SAW_CLI_MAX_THREADS, &threads, &err);
             break;
         case O_SEED:
             if ((rc = saw_cli_double("--seed", optarg, &seed_d, &err)) == SAW_OK &&

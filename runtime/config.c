@@ -20,6 +20,7 @@
  * schema order. Messages: "file:line: key: reason", or "file: [section] key: missing".
  */
 #include "saw/config.h"
+#include "saw/io.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -118,8 +119,10 @@ static const char *const SECTIONS[] = {"planform", "structure", "controls", "air
 /* ---- parser state -------------------------------------------------------------------- */
 
 typedef struct rawval {
-    char *val; /* value text (continuations appended with a space), owned */
-    int line;  /* 1-based line of the key, 0 = not given */
+    char *val;  /* value text (continuations appended with a space), owned */
+    size_t len; /* strlen(val) */
+    size_t cap; /* allocated bytes of val (grown geometrically: linear in the lines) */
+    int line;   /* 1-based line of the key, 0 = not given */
 } rawval;
 
 typedef struct pstate {
@@ -279,16 +282,21 @@ static int on_pair(void *user, const char *section, const char *name, const char
         if (b == 0)
             return 1;
         rawval *rv = &P->r[P->last_key];
-        size_t a = strlen(rv->val);
-        char *joined = realloc(rv->val, a + b + 2);
-        if (!joined) {
-            note_error(P, line, SAW_E_NOMEM, "%s:%d: out of memory", P->name, line);
-            return 1;
+        size_t a = rv->len;
+        if (a + b + 2 > rv->cap) {
+            size_t cap = 2 * (a + b + 2);
+            char *joined = realloc(rv->val, cap);
+            if (!joined) {
+                note_error(P, line, SAW_E_NOMEM, "%s:%d: out of memory", P->name, line);
+                return 1;
+            }
+            rv->val = joined;
+            rv->cap = cap;
         }
-        joined[a] = ' ';
-        memcpy(joined + a + 1, value, b);
-        joined[a + 1 + b] = '\0';
-        rv->val = joined;
+        rv->val[a] = ' ';
+        memcpy(rv->val + a + 1, value, b);
+        rv->val[a + 1 + b] = '\0';
+        rv->len = a + 1 + b;
         return 1;
     }
     P->last_key = -1;
@@ -330,6 +338,8 @@ static int on_pair(void *user, const char *section, const char *name, const char
         note_error(P, line, SAW_E_NOMEM, "%s:%d: out of memory", P->name, line);
         return 1;
     }
+    P->r[id].len = strlen(value);
+    P->r[id].cap = P->r[id].len + 1;
     P->r[id].line = line;
     P->last_key = id;
     return 1;
@@ -338,7 +348,9 @@ static int on_pair(void *user, const char *section, const char *name, const char
 /* ---- pass 3: typed values ------------------------------------------------------------ */
 
 /* Strict number of s[0..len): leading/trailing blanks allowed, strtod must consume the
- * rest. Returns 0 ok, 1 not a number, 2 not finite (nan, inf, overflow). */
+ * rest. Returns 0 ok, 1 not a number, 2 not finite (nan, inf, overflow), 3 a non-zero
+ * value too small for a normal double (it would silently become 0 or lose precision, and
+ * the scenario parser refuses it alike). */
 static int num_token(const char *s, size_t len, double *out)
 {
     while (len > 0 && isspace((unsigned char)*s))
@@ -357,8 +369,17 @@ static int num_token(const char *s, size_t len, double *out)
         return 1;
     if (!isfinite(v))
         return 2;
+    if (errno == ERANGE)
+        return 3;
     *out = v;
     return 0;
+}
+
+static const char *why_text(int why)
+{
+    return why == 2   ? "must be a finite number"
+           : why == 3 ? "too small in magnitude for a double (underflows; write 0 for zero)"
+                      : "expected a number";
 }
 
 /* Trimmed copy of s[0..len) for messages. */
@@ -380,9 +401,7 @@ static int bad_number(const pstate *P, int id, const char *what, const char *s, 
 {
     char b[80];
     clip(s, len, b, sizeof b);
-    if (why == 2)
-        return fail(P, id, "%smust be a finite number, got '%s'", what, b);
-    return fail(P, id, "%sexpected a number, got '%s'", what, b);
+    return fail(P, id, "%s%s, got '%s'", what, why_text(why), b);
 }
 
 static int get_num(const pstate *P, int id, double *out)
@@ -599,12 +618,10 @@ static int get_airfoil(const pstate *P, const char *dir, char out[SAW_CONFIG_PAT
         n = snprintf(out, SAW_CONFIG_PATH_MAX, "%s/%s", dir, v);
     if (n < 0 || n >= SAW_CONFIG_PATH_MAX)
         return fail(P, P_AIRFOIL, "path longer than %d characters", SAW_CONFIG_PATH_MAX - 1);
-    FILE *fp = fopen(out, "rb");
-    if (!fp)
-        return fail(P, P_AIRFOIL,
-                    "not a NACA designation and cannot open '%s' as a Selig .dat file: %s", out,
-                    strerror(errno));
-    fclose(fp);
+    saw_error e2;
+    if (saw_io_check_input(out, &e2) != SAW_OK)
+        return fail(P, P_AIRFOIL, "not a NACA designation and not readable as a Selig .dat file: %s",
+                    e2.msg);
     return SAW_OK;
 }
 
@@ -844,37 +861,12 @@ int saw_config_load(saw_wing *w, const char *path, saw_error *err)
     memset(w, 0, sizeof *w);
     if (strlen(path) >= SAW_CONFIG_PATH_MAX)
         return saw_error_set(err, SAW_E_INVAL, "%s: path too long", path);
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return saw_error_set(err, SAW_E_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 8192, len = 0;
-    char *text = malloc(cap);
-    for (;;) {
-        if (!text) {
-            fclose(fp);
-            return saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", path);
-        }
-        len += fread(text + len, 1, cap - 1 - len, fp);
-        if (len < cap - 1)
-            break;
-        cap *= 2;
-        char *bigger = realloc(text, cap);
-        if (!bigger)
-            free(text);
-        text = bigger;
-    }
-    int rerr = ferror(fp);
-    fclose(fp);
-    if (rerr) {
-        free(text);
-        return saw_error_set(err, SAW_E_IO, "%s: read error", path);
-    }
-    text[len] = '\0';
-    if (strlen(text) != len) {
-        free(text);
-        return saw_error_set(err, SAW_E_INVAL, "%s: contains a NUL byte (not a text file)",
-                             path);
-    }
+    char *text = NULL;
+    size_t len = 0;
+    int rrc = saw_io_read(path, SAW_IO_TEXT_MAX, SAW_IO_TEXT, &text, &len, err);
+    if (rrc != SAW_OK)
+        return rrc;
+    saw_io_text_lines(text, &len);
     /* relative airfoil paths resolve against the config's folder */
     char dir[SAW_CONFIG_PATH_MAX];
     snprintf(dir, sizeof dir, "%s", path);
@@ -913,23 +905,12 @@ static void sha256_hex(const void *data, size_t len, char hex[65])
 static void file_sha256(const char *path, char hex[65])
 {
     snprintf(hex, 65, "unreadable");
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
+    char *buf = NULL;
+    size_t len = 0;
+    if (saw_io_read(path, SAW_IO_TEXT_MAX, 0, &buf, &len, NULL) != SAW_OK)
         return;
-    struct sha256_ctx ctx;
-    sha256_init(&ctx);
-    uint8_t buf[4096];
-    size_t k;
-    while ((k = fread(buf, 1, sizeof buf, fp)) > 0)
-        sha256_update(&ctx, k, buf);
-    int bad = ferror(fp);
-    fclose(fp);
-    if (bad)
-        return;
-    uint8_t d[SHA256_DIGEST_SIZE];
-    sha256_digest(&ctx, sizeof d, d);
-    for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
-        snprintf(hex + 2 * i, 3, "%02x", d[i]);
+    sha256_hex(buf, len, hex);
+    free(buf);
 }
 
 /* %.17g with -0 written as 0, so that equal values give equal text. */
@@ -1066,8 +1047,7 @@ int saw_config_parse_axis(saw_axis *ax, const char *spec, const char *name, saw_
             if (why)
                 return saw_error_set(err, SAW_E_INVAL, "%s: %s of start:step:stop: %s, got '%s'",
                                      name, what[k],
-                                     why == 2 ? "must be a finite number" : "expected a number",
-                                     clip(part[k], plen[k], tok, sizeof tok));
+                                     why_text(why), clip(part[k], plen[k], tok, sizeof tok));
         }
         if (!(dx > 0))
             return saw_error_set(err, SAW_E_INVAL, "%s: step must be > 0, got %g", name, dx);
@@ -1104,8 +1084,7 @@ int saw_config_parse_axis(saw_axis *ax, const char *spec, const char *name, saw_
             if (why)
                 return saw_error_set(err, SAW_E_INVAL, "%s: value %d of the list: %s, got '%s'",
                                      name, a.n + 1,
-                                     why == 2 ? "must be a finite number" : "expected a number",
-                                     clip(s, l, tok, sizeof tok));
+                                     why_text(why), clip(s, l, tok, sizeof tok));
             if (a.n == SAW_CONFIG_MAX_AXIS)
                 return saw_error_set(err, SAW_E_INVAL, "%s: more than %d breakpoints", name,
                                      SAW_CONFIG_MAX_AXIS);

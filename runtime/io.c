@@ -113,12 +113,27 @@ int saw_io_read(const char *path, size_t max_bytes, int flags, char **buf, size_
     b[n] = '\0';
     if ((flags & SAW_IO_TEXT) && memchr(b, '\0', n)) {
         free(b);
-        return saw_error_set(err, SAW_E_INVAL, "%s: contains a NUL byte (not a text file)",
-                             path);
+        return saw_error_set(err, SAW_E_INVAL, "%s: contains a NUL byte (not a text file)", path);
     }
     *buf = b;
     *len = n;
     return SAW_OK;
+}
+
+void saw_io_text_lines(char *text, size_t *len)
+{
+    size_t j = 0;
+    for (size_t i = 0; i < *len; i++) {
+        if (text[i] == '\r') {
+            text[j++] = '\n';
+            if (i + 1 < *len && text[i + 1] == '\n')
+                i++;
+        } else {
+            text[j++] = text[i];
+        }
+    }
+    text[j] = '\0';
+    *len = j;
 }
 
 /* ----------------------------------------------------------------------- outputs */
@@ -166,24 +181,22 @@ static int check_target(const char *flag, const char *path, struct stat *st, int
     return SAW_OK;
 }
 
-int saw_io_check_output(const char *flag, const char *path, const char *const *inputs,
-                        int n_inputs, saw_error *err)
+int saw_io_check_output(const char *flag, const char *path, const char *const *inputs, int n_inputs,
+                        saw_error *err)
 {
     if (!path || !*path)
         return saw_error_set(err, SAW_E_INVAL, "%s: empty path", flag);
     size_t n = strlen(path);
     if (n >= SAW_IO_PATH_MAX - 16)
-        return saw_error_set(err, SAW_E_INVAL, "%s %.60s...: path too long (max %d)", flag,
-                             path, SAW_IO_PATH_MAX - 16);
+        return saw_error_set(err, SAW_E_INVAL, "%s %.60s...: path too long (max %d)", flag, path,
+                             SAW_IO_PATH_MAX - 16);
     if (path[n - 1] == '/')
-        return saw_error_set(err, SAW_E_INVAL, "%s %s: names a folder (name a file)", flag,
-                             path);
+        return saw_error_set(err, SAW_E_INVAL, "%s %s: names a folder (name a file)", flag, path);
     char dir[SAW_IO_PATH_MAX];
     dir_of(path, dir, sizeof dir);
     struct stat ds;
     if (stat(dir, &ds) != 0 || !S_ISDIR(ds.st_mode))
-        return saw_error_set(err, SAW_E_INVAL, "%s %s: folder %s does not exist", flag, path,
-                             dir);
+        return saw_error_set(err, SAW_E_INVAL, "%s %s: folder %s does not exist", flag, path, dir);
     struct stat st;
     int exists = 0, rc = check_target(flag, path, &st, &exists, err);
     if (rc != SAW_OK || !exists)
@@ -250,8 +263,8 @@ int saw_io_out_begin(saw_io_out *o, const char *path, int stream, saw_error *err
     if (!mkdtemp(o->dir)) {
         int e = errno;
         o->dir[0] = '\0';
-        return saw_error_set(err, SAW_E_IO, "%s: cannot create a temporary folder in %s: %s",
-                             path, dir, strerror(e));
+        return saw_error_set(err, SAW_E_IO, "%s: cannot create a temporary folder in %s: %s", path,
+                             dir, strerror(e));
     }
     snprintf(o->tmp, sizeof o->tmp, "%s/%s", o->dir, base);
     track_add(o);
@@ -294,16 +307,14 @@ int saw_io_out_commit(saw_io_out *o, saw_error *err)
     }
     if (bad) {
         saw_io_out_abort(o);
-        return saw_error_set(err, SAW_E_IO, "%s: write failed: %s", o->path,
-                             strerror(e ? e : EIO));
+        return saw_error_set(err, SAW_E_IO, "%s: write failed: %s", o->path, strerror(e ? e : EIO));
     }
     mode_t um = umask(0);
     umask(um);
     if (chmod(o->tmp, 0666 & ~um) != 0) {
         e = errno;
         saw_io_out_abort(o);
-        return saw_error_set(err, SAW_E_IO, "%s: cannot set the mode: %s", o->path,
-                             strerror(e));
+        return saw_error_set(err, SAW_E_IO, "%s: cannot set the mode: %s", o->path, strerror(e));
     }
     struct stat st;
     int exists, rc = check_target("output", o->path, &st, &exists, err);

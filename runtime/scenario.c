@@ -9,6 +9,7 @@
  * before everything validated.
  */
 #include "saw/scenario.h"
+#include "saw/io.h"
 
 #include <errno.h>
 #include <ini.h>
@@ -62,9 +63,68 @@ typedef struct parser {
     int line;           /* lines delivered so far */
     entry *e;
     int n, cap;
+    int *slot;          /* open-addressing index of e by (sec, key): -1 empty; 2 * cap slots */
     int fail;           /* SAW_E_NOMEM / SAW_E_INVAL during the handler */
     saw_error *err;
 } parser;
+
+/* FNV-1a of "sec\0key": the index keeps duplicate detection and lookups linear in the
+ * number of keys (a scan per key made a 100 000-key file take minutes). */
+static unsigned hash_key(const char *sec, const char *key)
+{
+    unsigned h = 2166136261u;
+    for (const char *c = sec; *c; c++)
+        h = (h ^ (unsigned char)*c) * 16777619u;
+    h = (h ^ 0xffu) * 16777619u;
+    for (const char *c = key; *c; c++)
+        h = (h ^ (unsigned char)*c) * 16777619u;
+    return h;
+}
+
+static int lookup(const parser *P, const char *sec, const char *key)
+{
+    if (!P->slot)
+        return -1;
+    unsigned mask = (unsigned)(2 * P->cap - 1);
+    for (unsigned i = hash_key(sec, key) & mask;; i = (i + 1) & mask) {
+        int k = P->slot[i];
+        if (k < 0 || (!strcmp(P->e[k].sec, sec) && !strcmp(P->e[k].key, key)))
+            return k;
+    }
+}
+
+static void index_add(parser *P, int k)
+{
+    unsigned mask = (unsigned)(2 * P->cap - 1);
+    unsigned i = hash_key(P->e[k].sec, P->e[k].key) & mask;
+    while (P->slot[i] >= 0)
+        i = (i + 1) & mask;
+    P->slot[i] = k;
+}
+
+/* Room for one more entry; the index is rebuilt at each doubling (cap a power of 2). */
+static int grow(parser *P)
+{
+    if (P->n < P->cap)
+        return SAW_OK;
+    int nc = P->cap ? 2 * P->cap : 64;
+    entry *ne = realloc(P->e, (size_t)nc * sizeof *ne);
+    int *ns = ne ? malloc((size_t)(2 * nc) * sizeof *ns) : NULL;
+    if (!ns) {
+        if (ne)
+            P->e = ne;
+        return SAW_E_NOMEM;
+    }
+    P->e = ne;
+    free(P->slot);
+    P->slot = ns;
+    P->cap = nc;
+    for (int i = 0; i < 2 * nc; i++)
+        ns[i] = -1;
+    for (int k = 0; k < P->n; k++)
+        index_add(P, k);
+    return SAW_OK;
+}
 
 /* inih reader: one line (with its newline) per call; counts lines. */
 static char *reader(char *buf, int size, void *stream)
@@ -95,40 +155,34 @@ static int handler(void *user, const char *sec, const char *key, const char *val
                                 P->name, P->line, key);
         return 0;
     }
-    for (int i = 0; i < P->n; i++)
-        if (!strcmp(P->e[i].sec, sec) && !strcmp(P->e[i].key, key)) {
-            P->fail = saw_error_set(P->err, SAW_E_INVAL,
-                                    "%s:%d: %s.%s: duplicate key (first on line %d)", P->name,
-                                    P->line, sec, key, P->e[i].line);
-            return 0;
-        }
-    if (P->n == P->cap) {
-        int nc = P->cap ? 2 * P->cap : 64;
-        entry *ne = realloc(P->e, (size_t)nc * sizeof *ne);
-        if (!ne) {
-            P->fail = saw_error_set(P->err, SAW_E_NOMEM, "%s: out of memory", P->name);
-            return 0;
-        }
-        P->e = ne;
-        P->cap = nc;
+    int dup = lookup(P, sec, key);
+    if (dup >= 0) {
+        P->fail = saw_error_set(P->err, SAW_E_INVAL,
+                                "%s:%d: %s.%s: duplicate key (first on line %d)", P->name,
+                                P->line, sec, key, P->e[dup].line);
+        return 0;
     }
-    entry *e = &P->e[P->n++];
+    if (grow(P) != SAW_OK) {
+        P->fail = saw_error_set(P->err, SAW_E_NOMEM, "%s: out of memory", P->name);
+        return 0;
+    }
+    entry *e = &P->e[P->n];
     strcpy(e->sec, sec);
     strcpy(e->key, key);
     strcpy(e->val, val);
     e->line = P->line;
     e->used = 0;
+    index_add(P, P->n++);
     return 1;
 }
 
 static entry *find(parser *P, const char *sec, const char *key)
 {
-    for (int i = 0; i < P->n; i++)
-        if (!strcmp(P->e[i].sec, sec) && !strcmp(P->e[i].key, key)) {
-            P->e[i].used = 1;
-            return &P->e[i];
-        }
-    return NULL;
+    int k = lookup(P, sec, key);
+    if (k < 0)
+        return NULL;
+    P->e[k].used = 1;
+    return &P->e[k];
 }
 
 /* First line of a section (for messages about missing keys), or 0. */
@@ -142,6 +196,9 @@ static int sec_line(const parser *P, const char *sec)
 
 static int bad(parser *P, const entry *e, const char *fmt, const char *got)
 {
+    if (e->line < 0)
+        return saw_error_set(P->err, SAW_E_INVAL, "%s: %s.%s (from the command line): %s, got '%s'",
+                             P->name, e->sec, e->key, fmt, got);
     if (!got[0])
         return saw_error_set(P->err, SAW_E_INVAL, "%s:%d: %s.%s: %s", P->name, e->line,
                              e->sec, e->key, fmt);
@@ -673,7 +730,29 @@ static int parse_sections(parser *P, saw_scenario *s)
     return SAW_OK;
 }
 
-int saw_scenario_parse(saw_scenario *out, const char *text, const char *name, saw_error *err)
+/* A command-line value put in place of the file's (or added), then validated with the
+ * file as a whole -- so an option can never bypass a check that the key would face. */
+static int apply_override(parser *P, const saw_scenario_set *ov)
+{
+    if (strlen(ov->val) >= sizeof P->e[0].val)
+        return saw_error_set(P->err, SAW_E_INVAL, "%s.%s: value too long", ov->sec, ov->key);
+    entry *e = find(P, ov->sec, ov->key);
+    if (!e) {
+        if (grow(P) != SAW_OK)
+            return saw_error_set(P->err, SAW_E_NOMEM, "%s: out of memory", P->name);
+        e = &P->e[P->n];
+        snprintf(e->sec, sizeof e->sec, "%s", ov->sec);
+        snprintf(e->key, sizeof e->key, "%s", ov->key);
+        index_add(P, P->n++);
+    }
+    e->line = -1; /* messages say "(command line)" */
+    e->used = 0;
+    snprintf(e->val, sizeof e->val, "%s", ov->val);
+    return SAW_OK;
+}
+
+static int parse_impl(saw_scenario *out, const char *text, const char *name,
+                      const saw_scenario_set *ov, int n_ov, saw_error *err)
 {
     memset(out, 0, sizeof *out);
     if (!text)
@@ -690,8 +769,12 @@ int saw_scenario_parse(saw_scenario *out, const char *text, const char *name, sa
                            P.name, rc);
     else if (rc < 0)
         rc = saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", P.name);
-    else
-        rc = parse_sections(&P, s);
+    else {
+        for (int i = 0; i < n_ov && rc == SAW_OK; i++)
+            rc = apply_override(&P, &ov[i]);
+        if (rc == SAW_OK)
+            rc = parse_sections(&P, s);
+    }
     if (rc == SAW_OK) {
         size_t n = strlen(text);
         s->text = malloc(n + 1);
@@ -702,52 +785,38 @@ int saw_scenario_parse(saw_scenario *out, const char *text, const char *name, sa
         snprintf(s->path, sizeof s->path, "%s", P.name);
     }
     free(P.e);
+    free(P.slot);
     if (rc == SAW_OK)
         *out = *s;
     free(s);
     return rc;
 }
 
+int saw_scenario_parse(saw_scenario *out, const char *text, const char *name, saw_error *err)
+{
+    return parse_impl(out, text, name, NULL, 0, err);
+}
+
+int saw_scenario_override(saw_scenario *s, const saw_scenario_set *set, int n, saw_error *err)
+{
+    saw_scenario t;
+    int rc = parse_impl(&t, s->text, s->path, set, n, err);
+    if (rc != SAW_OK)
+        return rc;
+    saw_scenario_free(s);
+    *s = t;
+    return SAW_OK;
+}
+
 int saw_scenario_load(saw_scenario *s, const char *path, saw_error *err)
 {
     memset(s, 0, sizeof *s);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return saw_error_set(err, SAW_E_IO, "%s: cannot open: %s", path, strerror(errno));
     char *buf = NULL;
-    size_t n = 0, cap = 0;
-    for (;;) {
-        if (n + 4096 + 1 > cap) {
-            cap = cap ? 2 * cap : 8192;
-            if (cap > (64u << 20)) {
-                free(buf);
-                fclose(f);
-                return saw_error_set(err, SAW_E_INVAL, "%s: larger than 64 MiB", path);
-            }
-            char *nb = realloc(buf, cap);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", path);
-            }
-            buf = nb;
-        }
-        size_t k = fread(buf + n, 1, 4096, f);
-        n += k;
-        if (k < 4096)
-            break;
-    }
-    int rd = ferror(f);
-    fclose(f);
-    if (rd) {
-        free(buf);
-        return saw_error_set(err, SAW_E_IO, "%s: read error", path);
-    }
-    buf[n] = '\0';
-    if (strlen(buf) != n) {
-        free(buf);
-        return saw_error_set(err, SAW_E_INVAL, "%s: not a text file (NUL byte)", path);
-    }
+    size_t n = 0;
+    int rrc = saw_io_read(path, SAW_IO_TEXT_MAX, SAW_IO_TEXT, &buf, &n, err);
+    if (rrc != SAW_OK)
+        return rrc;
+    saw_io_text_lines(buf, &n);
     int rc = saw_scenario_parse(s, buf, path, err);
     free(buf);
     return rc;

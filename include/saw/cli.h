@@ -20,6 +20,18 @@ void saw_cli_init(void);
 int saw_cli_double(const char *flag, const char *s, double *out, saw_error *err);
 int saw_cli_int(const char *flag, const char *s, int *out, saw_error *err);
 
+/* The same with a closed range [lo, hi]: "flag: must be in [lo, hi], got s". Every option
+ * that a program turns into a count, a size or an index goes through these, so no user
+ * value reaches a double -> int conversion unchecked. */
+int saw_cli_int_range(const char *flag, const char *s, long lo, long hi, int *out,
+                      saw_error *err);
+int saw_cli_double_range(const char *flag, const char *s, double lo, double hi, double *out,
+                         saw_error *err);
+
+/* Most OpenMP threads a command accepts (--threads): beyond it libgomp cannot create them
+ * and aborts the process. */
+#define SAW_CLI_MAX_THREADS 256
+
 /* JSON output helpers: a string literal with quotes, backslashes and control characters
  * escaped; a number with `digits` significant digits, or null when not finite (JSON has no
  * NaN or infinity). */

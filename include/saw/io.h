@@ -25,8 +25,8 @@
 #define SAW_IO_PATH_MAX 1024
 
 /* Size caps of the inputs saw reads [bytes]. */
-#define SAW_IO_TEXT_MAX ((size_t)16 << 20)   /* config, scenario, airfoil coordinates */
-#define SAW_IO_TABLE_MAX ((size_t)1 << 30)   /* an HDF5 table */
+#define SAW_IO_TEXT_MAX  ((size_t)16 << 20) /* config, scenario, airfoil coordinates */
+#define SAW_IO_TABLE_MAX ((size_t)1 << 30)  /* an HDF5 table */
 
 enum { SAW_IO_TEXT = 1 }; /* saw_io_read flag: refuse NUL bytes, NUL-terminate */
 
@@ -37,6 +37,10 @@ enum { SAW_IO_TEXT = 1 }; /* saw_io_read flag: refuse NUL bytes, NUL-terminate *
 int saw_io_read(const char *path, size_t max_bytes, int flags, char **buf, size_t *len,
                 saw_error *err);
 
+/* Line ends of a text read by saw_io_read made uniform in place: "\r\n" and a lone "\r"
+ * (old Mac files) become "\n", so parsers count lines alike for every convention. */
+void saw_io_text_lines(char *text, size_t *len);
+
 /* Is path an existing regular file (following links)? Returns SAW_OK or SAW_E_IO /
  * SAW_E_INVAL with "path: reason" -- for inputs that a library opens itself (HDF5). */
 int saw_io_check_input(const char *path, saw_error *err);
@@ -46,14 +50,14 @@ int saw_io_check_input(const char *path, saw_error *err);
  * empty path, a path ending in '/', a missing folder, a final name that is a symbolic
  * link, a folder or any other non-regular file, a path too long, and a final name that is
  * the same file as one of the inputs. */
-int saw_io_check_output(const char *flag, const char *path, const char *const *inputs,
-                        int n_inputs, saw_error *err);
+int saw_io_check_output(const char *flag, const char *path, const char *const *inputs, int n_inputs,
+                        saw_error *err);
 
 /* An output being written. */
 typedef struct saw_io_out {
-    FILE *fp;                    /* the stream (stream outputs), NULL otherwise */
-    char path[SAW_IO_PATH_MAX];  /* the target */
-    char dir[SAW_IO_PATH_MAX + 32]; /* the private folder holding the temporary */
+    FILE *fp;                           /* the stream (stream outputs), NULL otherwise */
+    char path[SAW_IO_PATH_MAX];         /* the target */
+    char dir[SAW_IO_PATH_MAX + 32];     /* the private folder holding the temporary */
     char tmp[2 * SAW_IO_PATH_MAX + 64]; /* the temporary, for writers that open it themselves */
 } saw_io_out;
 

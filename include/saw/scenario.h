@@ -194,6 +194,15 @@ int saw_scenario_load(saw_scenario *s, const char *path, saw_error *err);
 int saw_scenario_parse(saw_scenario *s, const char *text, const char *name, saw_error *err);
 void saw_scenario_free(saw_scenario *s); /* NULL-safe, idempotent */
 
+/* Command-line overrides: s re-parsed from its text with each set[i].val in place of the
+ * file's value of set[i].sec.key (or added), so that an option faces every check the key
+ * faces in the file (--aero linear needs [linear] L_p_per_s; --dt is bounded by the step
+ * count). Messages name the key "(from the command line)". On error s is unchanged. */
+typedef struct saw_scenario_set {
+    const char *sec, *key, *val;
+} saw_scenario_set;
+int saw_scenario_override(saw_scenario *s, const saw_scenario_set *set, int n, saw_error *err);
+
 /* Time functions (see top). */
 double saw_scenario_speed(const saw_scenario *s, double t_s);  /* [m/s] V_s(t) */
 double saw_scenario_ref(const saw_scenario *s, double t_s);    /* [rad/s] p_ref(t) */
