@@ -619,9 +619,15 @@ static int get_airfoil(const pstate *P, const char *dir, char out[SAW_CONFIG_PAT
     if (n < 0 || n >= SAW_CONFIG_PATH_MAX)
         return fail(P, P_AIRFOIL, "path longer than %d characters", SAW_CONFIG_PATH_MAX - 1);
     saw_error e2;
-    if (saw_io_check_input(out, &e2) != SAW_OK)
-        return fail(P, P_AIRFOIL, "not a NACA designation and not readable as a Selig .dat file: %s",
-                    e2.msg);
+    if (saw_io_check_input(out, &e2) != SAW_OK) {
+        /* e2.msg is "path: cannot open: reason" or "path: not a regular file (...)" */
+        const char *why = e2.msg + strlen(out) + 2;
+        if (strncmp(why, "cannot open: ", 13) == 0)
+            why += 13;
+        return fail(P, P_AIRFOIL,
+                    "not a NACA designation and cannot open '%s' as a Selig .dat file: %s", out,
+                    why);
+    }
     return SAW_OK;
 }
 

@@ -243,8 +243,12 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
     }
     const size_t rows = (size_t)n_env;
     r->n_env = n_env;
+    /* The envelope's order statistics need every sample of the runs it covers: it covers
+     * the first SAW_MC_ENV_RUNS runs, so memory stays O(samples) however many runs. */
+    const long env_runs = runs < SAW_MC_ENV_RUNS ? runs : SAW_MC_ENV_RUNS;
+    r->env_runs = n_env > 0 ? env_runs : 0;
     if (n_env > 0) {
-        envbuf = malloc((size_t)runs * (size_t)n_env * sizeof(double)); /* [r * n_env + j] */
+        envbuf = malloc((size_t)env_runs * (size_t)n_env * sizeof(double)); /* [r*n_env+j] */
         r->env_t = calloc((size_t)n_env, sizeof(double));
         r->env_ref = calloc((size_t)n_env, sizeof(double));
         for (int k = 0; k < SAW_MC_NENV; k++)
@@ -280,7 +284,7 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
     {
         const int me = omp_get_thread_num();
         saw_sim *sim = sims[me];
-        saw_sim_trace *trace = n_env > 0 ? &tr[me] : NULL;
+        saw_sim_trace *const tr_me = n_env > 0 ? &tr[me] : NULL;
         saw_sim_metrics *m = &mt[me];
         double row[SAW_MC_NMETRIC];
 #pragma omp for schedule(dynamic, 1)
@@ -293,6 +297,7 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
             r->disp[SAW_MC_D_DAMP * runs + run] = d.damp_scale;
             saw_error e;
             saw_error_clear(&e);
+            saw_sim_trace *trace = run < env_runs ? tr_me : NULL;
             if (trace) {
                 trace->n_rows = 0;
                 trace->dropped = 0;
@@ -361,7 +366,7 @@ int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_o
     for (int j = 0; j < n_env; j++) {
         double sum = 0.0;
         long m = 0; /* the ok runs that reached this time */
-        for (long i = 0; i < n_ok; i++) {
+        for (long i = 0; i < n_ok && okidx[i] < env_runs; i++) {
             double v = envbuf[(size_t)okidx[i] * (size_t)n_env + (size_t)j];
             if (!isnan(v))
                 sum += col[m++] = v;
@@ -578,6 +583,8 @@ int saw_mc_write_h5(const saw_mc_result *r, const saw_mc_meta *meta, const char 
         H5Gclose(gd);
 
     hid_t ge = group(&w, "envelope");
+    if (ge >= 0)
+        attr_i64(&w, ge, "envelope_runs", r->env_runs);
     const hsize_t ne = (hsize_t)r->n_env;
     d = dset(&w, ge, "t_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, ne, r->env_t);
     attr_str(&w, d, "units", "s");

@@ -876,9 +876,8 @@ static double event_value(const saw_scenario *s, const saw_scn_event *e, double 
             return 0;
         return e->amp_m_s * last * (1 - y / e->rise_s);
     }
-    int k = (int)(x / e->hold_s);
-    if (k >= e->n_levels)
-        k = e->n_levels - 1;
+    double kd = x / e->hold_s; /* bounded as a double before the conversion */
+    int k = kd >= e->n_levels - 1 ? e->n_levels - 1 : kd > 0 ? (int)kd : 0;
     double y = x - k * e->hold_s, cur = lv[k], prv = k ? lv[k - 1] : 0.0;
     if (e->rise_s > 0 && y < e->rise_s)
         cur = prv + (cur - prv) * (y / e->rise_s);

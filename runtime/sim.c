@@ -256,7 +256,7 @@ static int trim_solve(saw_sim *s, double V, double *alpha, saw_error *err)
 }
 
 static int curve_point(saw_sim *s, double V, double *alpha, double *bte, double *ble,
-                       saw_error *err)
+                       double *lam_p, saw_error *err)
 {
     int rc;
     if (s->sc->trim_mode == SAW_TRIM_LIFT && s->mode != SAW_AEROMODE_LINEAR) {
@@ -271,17 +271,43 @@ static int curve_point(saw_sim *s, double V, double *alpha, double *bte, double 
     /* antisymmetric deflection +d left, -d right: dL/dd = dM/dd|L + dM/dd|R = 2 dM/dd */
     *bte = 2 * o.dM_dtef / s->Ixx_kgm2;
     *ble = 2 * o.dM_dlef / s->Ixx_kgm2;
+    *lam_p = 2 * fabs(o.dM_dp) / s->Ixx_kgm2; /* [1/s] roll-mode rate |L_p| */
+    return SAW_OK;
+}
+
+/* The RK4 step must resolve the model's fastest time constant: the actuator lag, the PID's
+ * derivative filter and the roll mode 1/|L_p| at the fastest point of the trim curve. With
+ * dt <= tau the one-step error of RK4 on exp(-t/tau) is below 1 % (at dt = tau: 0.375
+ * against e^-1 = 0.368); far beyond it the run is numerically meaningless (docs/
+ * reliability.md) -- refused rather than reported. */
+static int check_step(const saw_sim *s, double lam_max, saw_error *err)
+{
+    const saw_scenario *sc = s->sc;
+    double tau = INFINITY;
+    const char *what = "";
+    if (sc->act_tau_s > 0 && sc->act_tau_s < tau)
+        tau = sc->act_tau_s, what = "the actuator lag actuator.tau_s";
+    if (sc->tau_d_s < tau)
+        tau = sc->tau_d_s, what = "the derivative filter controller.tau_d_s";
+    if (lam_max > 0 && 1 / lam_max < tau)
+        tau = 1 / lam_max, what = "the roll mode 1/|L_p|";
+    if (sc->dt_s > tau)
+        return saw_error_set(err, SAW_E_INVAL,
+                             "%s: sim.dt_s = %g s does not resolve %s = %.3g s; use dt_s <= %.3g",
+                             sc->path, sc->dt_s, what, tau, tau);
     return SAW_OK;
 }
 
 static void curve_at(const saw_sim *s, double V, double *alpha, double *bte, double *ble)
 {
     double u = (V - s->v0) / s->dv;
+    if (!(u >= 0)) /* clamped as a double first: V may be anything the state reaches */
+        u = 0;
+    if (u > s->n_curve - 1)
+        u = s->n_curve - 1;
     int i = (int)floor(u);
-    if (i < 0)
-        i = 0, u = 0;
     if (i > s->n_curve - 2)
-        i = s->n_curve - 2, u = s->n_curve - 1;
+        i = s->n_curve - 2;
     double f = u - i;
     *alpha = s->alpha_c[i] + f * (s->alpha_c[i + 1] - s->alpha_c[i]);
     *bte = s->bte_c[i] + f * (s->bte_c[i + 1] - s->bte_c[i]);
@@ -397,14 +423,16 @@ int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options 
     vmax = fmax(vmax, s->v_ref_m_s);
     s->dv = sc->trim_dv_m_s;
     s->v0 = fmax(vmin - s->dv, 0.5 * vmin);
-    s->n_curve = (int)ceil((vmax + s->dv - s->v0) / s->dv) + 1;
-    if (s->n_curve < 2)
-        s->n_curve = 2;
-    if (s->n_curve > 1000000) {
-        rc = saw_error_set(err, SAW_E_INVAL, "%s: trim.dv_m_s: %g gives more than 1e6 trim points",
-                           sc->path, s->dv);
+    /* The count is checked as a double: a tiny dv or a huge speed must not overflow int. */
+    double n_curve = ceil((vmax + s->dv - s->v0) / s->dv) + 1;
+    if (!(n_curve <= 1e6)) {
+        rc = saw_error_set(err, SAW_E_INVAL,
+                           "%s: trim.dv_m_s: %g over the speeds %g..%g m/s gives more than 1e6 "
+                           "trim points",
+                           sc->path, s->dv, vmin, vmax);
         goto fail;
     }
+    s->n_curve = n_curve < 2 ? 2 : (int)n_curve;
     s->alpha_c = malloc(3 * (size_t)s->n_curve * sizeof(double));
     if (!s->alpha_c) {
         rc = saw_error_set(err, SAW_E_NOMEM, "sim: out of memory");
@@ -412,13 +440,16 @@ int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options 
     }
     s->bte_c = s->alpha_c + s->n_curve;
     s->ble_c = s->bte_c + s->n_curve;
-    double alpha = 0.5 * (s->aero.alpha_min_rad + s->aero.alpha_max_rad);
+    double alpha = 0.5 * (s->aero.alpha_min_rad + s->aero.alpha_max_rad), lam_max = 0;
     for (int i = 0; i < s->n_curve; i++) {
-        double V = s->v0 + i * s->dv;
-        if ((rc = curve_point(s, V, &alpha, &s->bte_c[i], &s->ble_c[i], err)))
+        double V = s->v0 + i * s->dv, lam = 0;
+        if ((rc = curve_point(s, V, &alpha, &s->bte_c[i], &s->ble_c[i], &lam, err)))
             goto fail;
         s->alpha_c[i] = alpha;
+        lam_max = fmax(lam_max, lam);
     }
+    if ((rc = check_step(s, lam_max, err)))
+        goto fail;
     /* TE reversal speed: first + to - change of the TE effectiveness along the curve */
     s->v_rev = NAN;
     for (int i = 0; i + 1 < s->n_curve; i++)

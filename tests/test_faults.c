@@ -7,12 +7,12 @@
  * needs: a normal exit with a non-zero status, exactly one line on stderr naming the
  * command, no temporary file left in the target folder, and the earlier file at the target
  * name byte-for-byte intact. The faults are real ones, not simulated:
- *   - file-size limit: setrlimit(RLIMIT_FSIZE) below the output's size, SIGXFSZ ignored,
- *     so write() fails with EFBIG part-way through the file;
- *   - write error: the programs write "<target>.tmp.<pid>"; the child knows its pid before
- *     exec, so it plants that name as a symlink to /dev/full, and every write to the
- *     temporary fails with ENOSPC (the device is never renamed or removed: unlinking the
- *     temporary removes the link);
+ *   - file-size limit: setrlimit(RLIMIT_FSIZE) below the output's size with SIGXFSZ at its
+ *     default disposition (as a user's `ulimit -f` leaves it): the programs must handle
+ *     the signal themselves;
+ *   - disk full: the target folder is a tmpfs mounted with room for the earlier file and a
+ *     few pages more, so writing the new one fails with ENOSPC part-way (needs root to
+ *     mount; skipped otherwise);
  *   - a signal (SIGINT, SIGTERM) delivered while the computation runs;
  *   - a read-only target folder (mode 0555; as root the child first drops to uid/gid 65534,
  *     since root ignores permission bits).
@@ -28,6 +28,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mount.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -39,7 +40,6 @@
 typedef struct fault {
     long fsize_bytes;      /* > 0: RLIMIT_FSIZE in the child */
     int as_nobody;         /* drop to uid/gid 65534 if root (read-only folder test) */
-    const char *full_tmp;  /* non-NULL: plant "<full_tmp>.tmp.<pid>" -> /dev/full */
     int sig;               /* > 0: send this signal ... */
     double sig_after_s;    /* ... this long after the start */
     const char *stdout_to; /* non-NULL: stdout opened on this path (e.g. /dev/full) */
@@ -94,16 +94,10 @@ static outcome run(char *const argv[], const fault *f)
                 _exit(123);
         }
         if (f->fsize_bytes > 0) {
-            signal(SIGXFSZ, SIG_IGN); /* write() returns EFBIG instead of killing */
+            signal(SIGXFSZ, SIG_DFL); /* as a shell's ulimit -f leaves it */
             struct rlimit rl = {(rlim_t)f->fsize_bytes, (rlim_t)f->fsize_bytes};
             if (setrlimit(RLIMIT_FSIZE, &rl) != 0)
                 _exit(120);
-        }
-        if (f->full_tmp) {
-            char tmp[1200];
-            snprintf(tmp, sizeof tmp, "%s.tmp.%ld", f->full_tmp, (long)getpid());
-            if (symlink("/dev/full", tmp) != 0)
-                _exit(121);
         }
         if (f->as_nobody && geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0))
             _exit(122);
@@ -179,10 +173,16 @@ static void make_dir(void)
     chmod(dir, 0755);
 }
 
+static void remove_tree(const char *path);
+
 static void remove_dir(void)
 {
     if (!dir[0])
         return;
+    char full[300];
+    snprintf(full, sizeof full, "%s/full", dir);
+    umount2(full, MNT_DETACH); /* the disk-full tests' tmpfs, if any */
+    remove_tree(full);
     chmod(dir, 0755);
     DIR *d = opendir(dir);
     if (d) {
@@ -206,6 +206,60 @@ static const char *in_dir(const char *name)
     k = (k + 1) % 4;
     snprintf(p[k], sizeof p[k], "%s/%s", dir, name);
     return p[k];
+}
+
+static void remove_tree(const char *path)
+{
+    DIR *d = opendir(path);
+    if (!d)
+        return;
+    struct dirent *e;
+    char p[900];
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) {
+            snprintf(p, sizeof p, "%s/%s", path, e->d_name);
+            if (unlink(p) != 0)
+                remove_tree(p);
+        }
+    closedir(d);
+    rmdir(path);
+}
+
+/* A full disk: dir/full becomes a tmpfs with room for the earlier output (copied into it
+ * as dir/full/name) and two pages more. Returns the target path. */
+static const char *full_disk_target(const char *name, const blob *earlier)
+{
+    static char target[700];
+    char full[600];
+    snprintf(full, sizeof full, "%s/full", dir);
+    cr_assert_eq(mkdir(full, 0755), 0);
+    char opts[64];
+    long page = sysconf(_SC_PAGESIZE);
+    snprintf(opts, sizeof opts, "size=%ld,mode=0755", ((long)earlier->n / page + 3) * page);
+    if (mount("tmpfs", full, "tmpfs", 0, opts) != 0) {
+        rmdir(full);
+        cr_skip_test("a full disk needs a tmpfs mount (root): %s", strerror(errno));
+    }
+    snprintf(target, sizeof target, "%s/%s", full, name);
+    FILE *fp = fopen(target, "wb");
+    cr_assert(fp && fwrite(earlier->data, 1, earlier->n, fp) == earlier->n && fclose(fp) == 0,
+              "copying the earlier file into the tmpfs failed");
+    return target;
+}
+
+/* The tmpfs must hold exactly the earlier file afterwards (no temporary, no folder). */
+static void expect_full_disk_clean(const char *name)
+{
+    char full[600];
+    snprintf(full, sizeof full, "%s/full", dir);
+    DIR *d = opendir(full);
+    cr_assert(d);
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
+            cr_expect(strcmp(e->d_name, name) == 0, "left behind on the full disk: %s",
+                      e->d_name);
+    closedir(d);
 }
 
 /* Every entry of dir except "." and ".." must be one of keep[] (NULL-terminated). */
@@ -279,7 +333,7 @@ static void sweep_tiny(const char *name)
 
 /* ------------------------------------------------------------------ saw-gen sweep */
 
-static const char *const KEEP_SWEEP[] = {"tiny.ini", "t.h5", "big.ini", NULL};
+static const char *const KEEP_SWEEP[] = {"tiny.ini", "t.h5", "big.ini", "full", NULL};
 
 static outcome sweep_with(const fault *f, const char *config)
 {
@@ -305,9 +359,12 @@ Test(faults, sweep_write_error_enospc)
 {
     sweep_tiny("t.h5");
     blob before = slurp(in_dir("t.h5"));
-    fault f = {.full_tmp = in_dir("t.h5")};
-    outcome o = sweep_with(&f, "tiny.ini");
-    expect_clean_failure(&o, "saw-gen sweep", in_dir("t.h5"), &before, KEEP_SWEEP);
+    const char *target = full_disk_target("t.h5", &before);
+    char *argv[] = {(char *)prog("saw-gen"), "sweep", "--config", (char *)in_dir("tiny.ini"),
+                    "-o", (char *)target, "--quiet", NULL};
+    outcome o = run(argv, NULL);
+    expect_clean_failure(&o, "saw-gen sweep", target, &before, KEEP_SWEEP);
+    expect_full_disk_clean("t.h5");
     free(before.data);
 }
 
@@ -344,7 +401,7 @@ Test(faults, sweep_read_only_folder)
 
 /* ------------------------------------------------------------------ saw-sim mc */
 
-static const char *const KEEP_SIM[] = {"tiny.ini", "tab.h5", "out", "scn.ini", NULL};
+static const char *const KEEP_SIM[] = {"tiny.ini", "tab.h5", "out", "scn.ini", "full", NULL};
 
 /* tables/paper.ini, optionally with its time step replaced (longer runs for the signal
  * tests): the paper's scenario on the tiny table. */
@@ -392,9 +449,13 @@ Test(faults, mc_file_size_limit_mid_write)
 Test(faults, mc_write_error_enospc)
 {
     blob before = mc_setup();
-    fault f = {.full_tmp = in_dir("out")};
-    outcome o = mc_with(&f, "4");
-    expect_clean_failure(&o, "saw-sim mc", in_dir("out"), &before, KEEP_SIM);
+    const char *target = full_disk_target("out", &before);
+    char *argv[] = {(char *)prog("saw-sim"), "mc", "--scenario", (char *)in_dir("scn.ini"),
+                    "--tables", (char *)in_dir("tab.h5"), "--runs", "4", "--seed", "3",
+                    "--turbulence", "moderate", "-o", (char *)target, "--quiet", NULL};
+    outcome o = run(argv, NULL);
+    expect_clean_failure(&o, "saw-sim mc", target, &before, KEEP_SIM);
+    expect_full_disk_clean("out");
     free(before.data);
 }
 
@@ -455,9 +516,12 @@ Test(faults, run_csv_file_size_limit_mid_write)
 Test(faults, run_csv_write_error_enospc)
 {
     blob before = run_setup(NULL);
-    fault f = {.full_tmp = in_dir("out")};
-    outcome o = run_with(&f);
-    expect_clean_failure(&o, "saw-sim run", in_dir("out"), &before, KEEP_SIM);
+    const char *target = full_disk_target("out", &before);
+    char *argv[] = {(char *)prog("saw-sim"), "run", "--scenario", (char *)in_dir("scn.ini"),
+                    "--tables", (char *)in_dir("tab.h5"), "-o", (char *)target, NULL};
+    outcome o = run(argv, NULL);
+    expect_clean_failure(&o, "saw-sim run", target, &before, KEEP_SIM);
+    expect_full_disk_clean("out");
     free(before.data);
 }
 

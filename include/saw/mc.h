@@ -15,8 +15,9 @@
  *   /status            [runs] int32: 0 ok, else the SAW_E_* of a failed run
  *   /dispersion/<name> [runs] double: act_tau_scale, ixx_scale, ctrl_scale, damp_scale
  *   /envelope/t_s, p_ref_deg_s, p_min_deg_s, p_p05_deg_s, p_p50_deg_s, p_p95_deg_s,
- *             p_max_deg_s, p_mean_deg_s   [n_env] double: roll rate over the ok runs per
- *             (decimated) trace time
+ *             p_max_deg_s, p_mean_deg_s   [n_env] double: roll rate over the ok runs
+ *             among the first min(runs, SAW_MC_ENV_RUNS) per (decimated) trace time;
+ *             attr envelope_runs
  *   root attrs: schema, saw_version, scenario_path, scenario_text, table_path,
  *     table_config_sha256, table_generator_version, strategy, aero, seed (uint64), runs,
  *     n_ok, cv_act_tau, cv_ixx, cv_ctrl, cv_damp, w20_m_s, turb_height_m, dt_s, v_rev_m_s.
@@ -28,6 +29,7 @@
  * and make mean and std infinite; NaN sorts after them.
  */
 #ifndef SAW_MC_H
+#define SAW_MC_ENV_RUNS 20000L /* runs covered by the p(t) envelope (memory ~ this x samples) */
 #define SAW_MC_H
 
 #include <stdint.h>
@@ -93,6 +95,7 @@ typedef struct saw_mc_result {
     double stat[SAW_MC_NMETRIC][SAW_MC_NSTAT];
     long worst[SAW_MC_NMETRIC];     /* run index (-1 if no ok run) */
     int n_env;                      /* envelope samples */
+    long env_runs;                  /* the envelope covers runs [0, env_runs) */
     double *env_t, *env_ref;        /* [n_env] t [s], p_ref [deg/s] */
     double *env[SAW_MC_NENV];       /* [n_env] [deg/s] */
     double v_rev_m_s;               /* [m/s] TE reversal speed of the sim (NaN: none) */
