@@ -225,7 +225,9 @@ int saw_gen_cmd_curves(int argc, char **argv)
         }
     }
     if (!rc) {
-        fprintf(o.fp, "# saw-gen curves --figure %d --config %s\n", figure, cfg);
+        fprintf(o.fp, "# saw-gen curves --figure %d --config ", figure);
+        saw_cli_json_str(o.fp, cfg); /* quoted and escaped: a newline cannot end the comment */
+        fputc('\n', o.fp);
         rc = figure == 2 ? fig2(s, o.fp, &rows, &err)
                          : figure == 3 ? fig3(s, o.fp, &rows, &vc, &err) : fig4(s, o.fp, &rows, &err);
     }

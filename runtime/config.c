@@ -805,6 +805,13 @@ static int fill(pstate *P, const char *dir, saw_wing *w)
                  "the LE deflection limits"));
     TRY(get_axis(P, G_ALPHA, DEF_ALPHA, &w->alpha_deg, -30, 30, 0, "the allowed range"));
     TRY(get_axis(P, G_SPEED, DEF_SPEED, &w->speed_m_s, 0, INFINITY, 0, "the allowed range"));
+    double points = (double)w->tef_deg.n * w->lef_deg.n * w->alpha_deg.n * w->speed_m_s.n;
+    if (points > SAW_CONFIG_MAX_POINTS)
+        return saw_error_set(P->err, SAW_E_INVAL,
+                             "%s: [grid]: %d x %d x %d x %d = %.0f points, more than the %.0f a "
+                             "table may hold (~150 bytes each in memory)",
+                             P->name, w->tef_deg.n, w->lef_deg.n, w->alpha_deg.n,
+                             w->speed_m_s.n, points, (double)SAW_CONFIG_MAX_POINTS);
 #undef TRY
     return SAW_OK;
 }

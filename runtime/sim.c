@@ -275,11 +275,12 @@ static int curve_point(saw_sim *s, double V, double *alpha, double *bte, double 
     return SAW_OK;
 }
 
-/* The RK4 step must resolve the model's fastest time constant: the actuator lag, the PID's
- * derivative filter and the roll mode 1/|L_p| at the fastest point of the trim curve. With
- * dt <= tau the one-step error of RK4 on exp(-t/tau) is below 1 % (at dt = tau: 0.375
- * against e^-1 = 0.368); far beyond it the run is numerically meaningless (docs/
- * reliability.md) -- refused rather than reported. */
+/* The RK4 step must resolve the model's fastest time constant tau: the actuator lag, the
+ * PID's derivative filter and the roll mode 1/|L_p| at the fastest point of the trim
+ * curve. RK4 on y' = -y/tau is stable for dt < 2.785 tau; a step beyond 2.5 tau (a margin
+ * for the coupling of the modes) gives a numerically meaningless run and is refused
+ * rather than reported. Accuracy needs less: at dt = tau one step gives 0.375 against
+ * e^-1 = 0.368 (docs/reliability.md section 4). */
 static int check_step(const saw_sim *s, double lam_max, saw_error *err)
 {
     const saw_scenario *sc = s->sc;
@@ -291,10 +292,11 @@ static int check_step(const saw_sim *s, double lam_max, saw_error *err)
         tau = sc->tau_d_s, what = "the derivative filter controller.tau_d_s";
     if (lam_max > 0 && 1 / lam_max < tau)
         tau = 1 / lam_max, what = "the roll mode 1/|L_p|";
-    if (sc->dt_s > tau)
+    if (sc->dt_s > 2.5 * tau)
         return saw_error_set(err, SAW_E_INVAL,
-                             "%s: sim.dt_s = %g s does not resolve %s = %.3g s; use dt_s <= %.3g",
-                             sc->path, sc->dt_s, what, tau, tau);
+                             "%s: sim.dt_s = %g s does not resolve %s = %.3g s (RK4 is unstable "
+                             "beyond 2.79 tau); use dt_s <= %.3g (<= %.3g for 2 %% accuracy)",
+                             sc->path, sc->dt_s, what, tau, 2.5 * tau, tau);
     return SAW_OK;
 }
 

@@ -17,6 +17,7 @@
 
 #define SAW_CONFIG_MAX_SECTIONS 64
 #define SAW_CONFIG_MAX_AXIS 512
+#define SAW_CONFIG_MAX_POINTS 100000000L /* grid points of one table (~15 GB while swept) */
 #define SAW_CONFIG_PATH_MAX 1024
 
 enum { SAW_SHAPE_SMOOTH = 0, SAW_SHAPE_HINGED = 1 };
