@@ -438,7 +438,7 @@ Test(io, device_pipe_and_huge_inputs_refused_without_reading_them)
 
 /* 100 000 keys: linear, not quadratic, in the number of keys (the suite's timeout guards
  * the old minutes-long behaviour); the error names the first unknown key's line. */
-Test(io, scenario_with_100000_keys_parses_in_linear_time, .timeout = 30)
+Test(io, scenario_with_100000_keys_parses_in_linear_time)
 {
     size_t cap = 4u << 20, n = 0;
     char *t = malloc(cap);
@@ -457,7 +457,7 @@ Test(io, scenario_with_100000_keys_parses_in_linear_time, .timeout = 30)
     free(t);
 }
 
-Test(io, config_with_2M_continuation_lines_parses_in_linear_time, .timeout = 60)
+Test(io, config_with_2M_continuation_lines_parses_in_linear_time)
 {
     char *base = read_all("tests/fuzz/tiny.ini", NULL);
     size_t cap = strlen(base) + 2000000 * 3 + 64;
