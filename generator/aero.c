@@ -9,6 +9,7 @@
  *   phi_e = atan(w'_e),  cphi_e = cos(phi_e) = 1/sqrt(1 + w'_e^2)   local dihedral
  *   alpha_n = cphi (alpha + p y/V + wg/V)/cos L + th - w' tan L       simple sweep theory
  *   N = q_n c_n Cl(alpha_n),  t = q_n c_n^2 Cm_ea(alpha_n),  q_n = q cos^2 L, c_n = c cos L
+ *   M = sum (N cphi y + t cphi sin L) l_e,  pitch = sum (t cphi cos L - N cphi s sin L) l_e
  * N acts normal to the deformed EA (a follower force: the section tilts with the local
  * slope), so the beam's transverse load is N and its vertical component N cphi (paper
  * eq. (3)'s geometric nonlinearity); the vertical inflow (rigid angle, roll rate, gust) is
@@ -655,10 +656,15 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
         for (int k = 0; k < 6; k++)
             if (gd[k] >= 0)
                 s->F[gd[k]] += N * fq[k] + t * ft[k];
+        /* Body-axis projections (docs/aeroelastic.md §1.4): the force N cphi up at the
+         * station (x, y) = (-s sinL, s cosL), and the torque t about the deformed EA, whose
+         * unit vector is cphi (-sinL, cosL, 0) + sphi z: a nose-up t is the moment vector
+         * -t e_EA, with components t cphi sinL about body x (roll) and t cphi cosL nose up. */
         const double Fz = N * cphi; /* vertical force per length */
+        const double tc = t * cphi; /* torque per length, projected on the horizontal */
         o->lift += Fz * le;
-        o->M += Fz * le * y;
-        o->pitch += (t * m->cosL - Fz * m->s_m[e] * m->sinL) * le;
+        o->M += (Fz * y + tc * m->sinL) * le;
+        o->pitch += (tc * m->cosL - Fz * m->s_m[e] * m->sinL) * le;
         if (!tangent)
             continue;
         /* b = d alpha_n / du */
@@ -675,10 +681,11 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
             for (int i = 0; i < 6; i++)
                 if (gd[i] >= 0)
                     s->T[band(gd[i], gd[j])] -= (dN * fq[i] + dt * ft[i]) * b[j];
-            /* d(N cphi)/du_j */
+            /* d(N cphi)/du_j and d(t cphi)/du_j */
             const double dFz = dN * b[j] * cphi + N * dcphi * dwp[j];
+            const double dtc = dt * b[j] * cphi + t * dcphi * dwp[j];
             s->glift[gd[j]] += dFz * le;
-            s->gM[gd[j]] += dFz * le * y;
+            s->gM[gd[j]] += (dFz * y + dtc * m->sinL) * le;
         }
     }
     if (s->timing) {
@@ -852,7 +859,7 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
                 if (gd[k] >= 0)
                     B[(size_t)x * nd + gd[k]] += dN * fq[k] + dt * ft[k];
             direct_lift[x] += dN * cphi * le;
-            direct_M[x] += dN * cphi * le * y;
+            direct_M[x] += (dN * y + dt * m->sinL) * cphi * le; /* as eval_loads' M */
         }
     }
     lu_solve(s, B, 4);

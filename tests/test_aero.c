@@ -286,6 +286,105 @@ Test(aero_closed_form, roll_damping_3_tan_minus_x_over_x3)
     fx_close(&f);
 }
 
+/* A rigid (EI = GJ = 1e12 N m^2) untapered wing swept by SWEEP_R with a cambered section:
+ * every station sees alpha_n = alpha / cos L, so per EA length N = q_n c_n Cl and the torque
+ * t = q_n c_n^2 Cm_ea are uniform over the EA length l = semi-span / cos L, and the body-axis
+ * projections of docs/aeroelastic.md §1.4 integrate in closed form (the mid-point sum of s is
+ * exact for a linear integrand):
+ *   M     = N cos L l^2/2 + t sin L l,      pitch = t cos L l - N sin L l^2/2,
+ *   dM/da = [q_n c_n Cl_a cos L l^2/2 + q_n c_n^2 Cm_a sin L l] / cos L.
+ * Rigidity leaves twists ~4e-12 rad (t l^2 / 2 GJ), 1e-9 of the angles: 1e-7 relative covers it. */
+#define SWEEP_R 30.0
+static void rigid_swept(fixture *f)
+{
+    char text[4096];
+    snprintf(text, sizeof text,
+             "[planform]\nsemi_span_m = %g\nroot_chord_m = %g\ntip_chord_m = %g\nsweep_deg = %g\n"
+             "ea_xc = %g\nmass_axis_xc = 0.40\nairfoil = NACA2412\n"
+             "[structure]\nn_sections = 15\nEI_Nm2 = 1e12\nGJ_Nm2 = 1e12\nK_Nm2 = 0\nm_kg_m = 1.2\n"
+             "Ip_kgm = 0.02\n"
+             "[controls]\nte_sections = 15\nle_sections = 15\nte_hinge_xc = 0.75\n"
+             "le_hinge_xc = 0.15\n"
+             "[aircraft]\nmass_kg = 12\nIxx_kgm2 = 1.5\nIzz_kgm2 = 2.5\nIxz_kgm2 = 0\n"
+             "S_m2 = 0.9\nb_m = 3\n"
+             "[atmosphere]\ndensity_kg_m3 = %g\n"
+             "[solver]\nmethod = newton\nv_max_m_s = 300\npanels = 120\n",
+             L_M, C_M, C_M, SWEEP_R, EA_XC, RHO);
+    saw_error err;
+    cr_assert_eq(saw_config_parse(&f->w, text, "rigid-swept", &err), SAW_OK, "config: %s", err.msg);
+    cr_assert_eq(saw_aero_model_create(&f->m, &f->w, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_aero_solver_create(&f->s, f->m, &err), SAW_OK, "%s", err.msg);
+}
+
+/* The clean NACA 2412 of the rigid wing (120 panels), moments about the EA. */
+static saw_section *rigid_section(void)
+{
+    saw_airfoil af;
+    saw_error err;
+    cr_assert_eq(saw_airfoil_load(&af, "NACA2412", &err), SAW_OK, "%s", err.msg);
+    saw_section_options o;
+    saw_section_options_default(&o);
+    o.panels = 120;
+    saw_section *s;
+    cr_assert_eq(saw_section_create(&s, &af, &o, &err), SAW_OK, "%s", err.msg);
+    saw_airfoil_free(&af);
+    return s;
+}
+
+typedef struct rigid_expect {
+    double M, pitch, dM_dalpha;
+} rigid_expect;
+
+static rigid_expect rigid_closed_form(const saw_section *sec, double alpha_n, double V)
+{
+    const double L = SWEEP_R * DEG, l = L_M / cos(L), cn = C_M * cos(L);
+    const double qn = 0.5 * RHO * V * V * cos(L) * cos(L);
+    saw_section_coef c;
+    saw_section_eval(sec, alpha_n, EA_XC, &c);
+    const double N = qn * cn * c.cl, t = qn * cn * cn * c.cm_ref;
+    rigid_expect r;
+    r.M = N * cos(L) * l * l / 2 + t * sin(L) * l;
+    r.pitch = t * cos(L) * l - N * sin(L) * l * l / 2;
+    r.dM_dalpha = (qn * cn * c.cl_a * cos(L) * l * l / 2 + qn * cn * cn * c.cm_ref_a * sin(L) * l) / cos(L);
+    return r;
+}
+
+Test(aero_closed_form, rigid_swept_wing_rolling_moment_of_the_section_torque)
+{
+    /* At the section's zero-lift angle the lift is nil and the rolling moment is the
+     * torque's alone, M = t sin L l (nose-down t: the centre of pressure aft of the EA sits
+     * inboard, so M < 0); at 4 deg both terms, and dM/dalpha. */
+    fixture f;
+    rigid_swept(&f);
+    saw_section *sec = rigid_section();
+    saw_section_coef c0, c90;
+    saw_section_eval(sec, 0.0, EA_XC, &c0);
+    saw_section_eval(sec, 0.5 * M_PI, EA_XC, &c90);
+    const double a0 = atan2(-c0.cl, c90.cl); /* Cl = cos a cl0 + sin a cl90 = 0 */
+    const double V = 40.0, cosL = cos(SWEEP_R * DEG);
+    const double alphas[2] = {a0 * cosL, 4.0 * DEG};
+    saw_error err;
+    for (int i = 0; i < 2; i++) {
+        saw_aero_point pt = {0.0, 0.0, alphas[i] / DEG, V, 0.0, 0.0};
+        saw_aero_result r;
+        cr_assert_eq(saw_aero_solve(f.s, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
+        cr_assert_eq(r.status, SAW_AERO_CONVERGED);
+        const rigid_expect x = rigid_closed_form(sec, alphas[i] / cosL, V);
+        cr_log_info("alpha %.4f deg: lift %.3e N, M %.9g vs %.9g, pitch %.9g vs %.9g, dM/da %.9g vs %.9g",
+                    alphas[i] / DEG, r.lift_N, r.M_Nm, x.M, r.pitch_Nm, x.pitch, r.dM_dalpha, x.dM_dalpha);
+        if (i == 0) {
+            cr_assert(fabs(r.lift_N) < 1e-7, "zero-lift angle: lift %g", r.lift_N);
+            cr_assert(x.M < 0, "a nose-down section moment must roll the wing down: %g", x.M);
+        }
+        cr_assert(fabs(r.M_Nm / x.M - 1) < 1e-7, "M %.9g vs %.9g", r.M_Nm, x.M);
+        cr_assert(fabs(r.pitch_Nm / x.pitch - 1) < 1e-7, "pitch %.9g vs %.9g", r.pitch_Nm, x.pitch);
+        cr_assert(fabs(r.dM_dalpha / x.dM_dalpha - 1) < 1e-7, "dM/dalpha %.9g vs %.9g", r.dM_dalpha,
+                  x.dM_dalpha);
+    }
+    saw_section_free(sec);
+    fx_close(&f);
+}
+
 Test(aero_sweep, forward_sweep_lowers_sweepback_raises_divergence)
 {
     double VD[3];

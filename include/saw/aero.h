@@ -14,8 +14,10 @@
  *
  * Semi-wing = the right wing. Outputs (DESIGN.md §2): lift_N is the semi-wing's total
  * upward aerodynamic force; M_Nm its moment about the body x axis through the root,
- * positive for upward lift (M = sum lift_i * y_i); pitch_Nm the moment about the body y
- * axis through the root EA point, + nose up.
+ * positive for upward lift: M = sum (lift_i y_i + t_i sin L) l_e, the vertical force's arm
+ * plus the body-x component of the section torque t_i about the swept EA (docs/
+ * aeroelastic.md §1.4); pitch_Nm the moment about the body y axis through the root EA
+ * point, + nose up.
  */
 #ifndef SAW_AERO_H
 #define SAW_AERO_H
