@@ -106,6 +106,10 @@ struct saw_table {
     /* Interpolation instance for this CPU's vector ISA (chosen at load). */
     int (*interp)(const saw_table *, saw_table_cursor *, const double *, double *);
     const char *kernel_name; /* "avx512f", "avx2" or "sse2" */
+    /* Aircraft constants of the derived columns (see derive_columns), from the root
+     * attributes; derive = 0 when one is missing or not > 0 (stored columns are used). */
+    int derive;
+    double rho, S, b, Ixx; /* [kg/m^3], [m^2], [m], [kg m^2] */
 };
 
 /* node(it, il, ia, iv) = ((it*n_lef + il)*n_alpha + ia)*n_speed + iv */
@@ -586,6 +590,7 @@ static int load_body(loader *L, const saw_table_load_options *o)
 }
 
 static void pick_kernel(saw_table *t);
+static void derive_setup(saw_table *t);
 
 int saw_table_load(saw_table **out, const char *path, const saw_table_load_options *o,
                    saw_error *err)
@@ -629,6 +634,7 @@ int saw_table_load(saw_table **out, const char *path, const saw_table_load_optio
         return rc;
     }
     pick_kernel(L.t);
+    derive_setup(L.t);
     *out = L.t;
     return SAW_OK;
 }
@@ -751,7 +757,7 @@ typedef double v2d __attribute__((vector_size(16)));
 static inline __attribute__((always_inline)) long locate(const saw_table *t, saw_table_cursor *c,
                                                          const double x[SAW_TABLE_NAXES],
                                                          double out[SAW_TABLE_NOUT],
-                                                         double w[16], int *flags)
+                                                         double w[16], int *flags, double *speed)
 {
     int cell[SAW_TABLE_NAXES];
     double tt[SAW_TABLE_NAXES];
@@ -799,6 +805,7 @@ static inline __attribute__((always_inline)) long locate(const saw_table *t, saw
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         c->cell[a] = cell[a];
     c->queries++;
+    *speed = xc[SAW_AX_SPEED];
     /* Weights w[q] = prod over axes of (bit ? t : 1 - t), bit 3 tef .. bit 0 speed, as the
      * product of a (tef, lef) factor and an (alpha, speed) factor. */
     const double ut = 1.0 - tt[0], ul = 1.0 - tt[1], ua = 1.0 - tt[2], uv = 1.0 - tt[3];
@@ -808,6 +815,40 @@ static inline __attribute__((always_inline)) long locate(const saw_table *t, saw
     for (int q = 0; q < 16; q++)
         w[q] = hi[q >> 2] * lo[q & 3];
     return (long)(node_index(t, cell[0], cell[1], cell[2], cell[3]) * SAW_TABLE_NOUT);
+}
+
+/* The derived columns from the interpolated moments at the (clamped) query speed V, as
+ * the writer forms them at the nodes (saw_sweep_record, the same operations in the same
+ * order, so a query on a node returns the stored values bit for bit):
+ *   L_d = 2 dM_d / Ixx,  Cl_d = 2 dM_d / (q S b),  L_p = -2 dM_dp / Ixx,
+ *   Cl_p = -2 dM_dp (2V/b) / (q S b),  q = rho V^2 / 2.
+ * Interpolating them on their own would not commute with the 1/V^2 and 1/V of q and of
+ * p b/(2V): off the grid Cl_dtef and 2 dM_dtef/(q S b) drifted apart (5 % near the zero
+ * of dM_dtef), so they are computed here and the stored columns serve the nodes only. */
+static inline __attribute__((always_inline)) void derive_columns(const saw_table *t, double V,
+                                                                 double *out)
+{
+    if (!t->derive)
+        return;
+    const double q = 0.5 * t->rho * V * V, qSb = q * t->S * t->b;
+    const double dL_dtef = 2.0 * out[SAW_T_DM_DTEF], dL_dlef = 2.0 * out[SAW_T_DM_DLEF];
+    const double dL_dp = -2.0 * out[SAW_T_DM_DP];
+    out[SAW_T_L_DTEF] = dL_dtef / t->Ixx;
+    out[SAW_T_L_DLEF] = dL_dlef / t->Ixx;
+    out[SAW_T_L_P] = dL_dp / t->Ixx;
+    out[SAW_T_CL_DTEF] = dL_dtef / qSb;
+    out[SAW_T_CL_DLEF] = dL_dlef / qSb;
+    out[SAW_T_CL_P] = dL_dp * (2.0 * V / t->b) / qSb;
+}
+
+static void derive_setup(saw_table *t)
+{
+    t->rho = saw_table_attr_num(t, "rho_kg_m3");
+    t->S = saw_table_attr_num(t, "S_m2");
+    t->b = saw_table_attr_num(t, "b_m");
+    t->Ixx = saw_table_attr_num(t, "Ixx_kgm2");
+    t->derive = t->rho > 0 && t->S > 0 && t->b > 0 && t->Ixx > 0 && isfinite(t->rho) &&
+                isfinite(t->S) && isfinite(t->b) && isfinite(t->Ixx);
 }
 
 static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, const double *out,
@@ -831,12 +872,13 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
 #define INTERP_ATTR
 #endif
 #define INTERP_BODY(KERNEL)                                                                   \
-    double w[16];                                                                             \
+    double w[16], speed;                                                                      \
     int flags;                                                                                \
-    long base = locate(t, c, x, out, w, &flags);                                              \
+    long base = locate(t, c, x, out, w, &flags, &speed);                                      \
     if (base < 0)                                                                             \
         return (int)base;                                                                     \
     KERNEL(t->data + base, t->off, w, out);                                                   \
+    derive_columns(t, speed, out);                                                            \
     return finish(c, out, flags)
 
 INTERP_ATTR static int interp_generic(const saw_table *t, saw_table_cursor *c, const double *x,

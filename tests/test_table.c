@@ -92,6 +92,42 @@ static void attrs_default(saw_sweep_attrs *a, const char *hash)
 
 #define HASH "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
 
+/* The derived columns (L_*, Cl_*) the lookup forms from the moments at speed V, and which
+ * the writer's record must therefore hold at each node: those of saw_sweep_record with
+ * attrs_default's aircraft constants. */
+static int is_derived(int k)
+{
+    return k >= SAW_T_L_DTEF;
+}
+
+static void derive(double rec[SAW_TABLE_NOUT], double V)
+{
+    saw_sweep_attrs a;
+    attrs_default(&a, HASH);
+    saw_aero_result r;
+    memset(&r, 0, sizeof r);
+    r.status = SAW_AERO_CONVERGED;
+    r.lift_N = rec[SAW_T_LIFT], r.M_Nm = rec[SAW_T_M], r.pitch_Nm = rec[SAW_T_PITCH];
+    r.tip_w_m = rec[SAW_T_TIP_W], r.tip_twist_deg = rec[SAW_T_TIP_TWIST];
+    r.dM_dtef = rec[SAW_T_DM_DTEF], r.dM_dlef = rec[SAW_T_DM_DLEF], r.dM_dp = rec[SAW_T_DM_DP];
+    r.dlift_dalpha = rec[SAW_T_DLIFT_DALPHA], r.dM_dalpha = rec[SAW_T_DM_DALPHA];
+    r.dlift_dtef = rec[SAW_T_DLIFT_DTEF], r.dlift_dlef = rec[SAW_T_DLIFT_DLEF];
+    saw_sweep_record(&r, V, a.rho_kg_m3, a.S_m2, a.b_m, a.Ixx_kgm2, rec);
+}
+
+/* Output k at x of the synthetic tables: mlin for the stored columns, the derived ones
+ * from mlin's moments at x. */
+static double mlin_out(int k, const double x[4])
+{
+    if (!is_derived(k))
+        return mlin(k, x);
+    double rec[SAW_TABLE_NOUT];
+    for (int j = 0; j < SAW_TABLE_NOUT; j++)
+        rec[j] = mlin(j, x);
+    derive(rec, x[3]);
+    return rec[k];
+}
+
 /* Write a synthetic table: values mlin() (or random if rnd), status converged except
  * where bad_node >= 0. Returns the data (caller frees). */
 static double *make_table(const char *path, int rnd, long bad_node, int32_t bad_status)
@@ -110,6 +146,7 @@ static double *make_table(const char *path, int rnd, long bad_node, int32_t bad_
                     for (int k = 0; k < SAW_TABLE_NOUT; k++)
                         data[node * SAW_TABLE_NOUT + k] =
                             rnd ? (double)rand() / RAND_MAX - 0.5 : mlin(k, x);
+                    derive(data + node * SAW_TABLE_NOUT, x[3]);
                     it[node] = 3 + (int)(node % 4);
                 }
     if (bad_node >= 0) {
@@ -168,7 +205,7 @@ Test(table, multilinear_function_reproduced_exactly)
         int f = saw_table_interp(t, &c, x, out);
         cr_assert_eq(f, 0);
         for (int k = 0; k < SAW_TABLE_NOUT; k++) {
-            double ref = mlin(k, x);
+            double ref = mlin_out(k, x);
             double e = fabs(out[k] - ref) / (1 + fabs(ref));
             if (e > maxerr)
                 maxerr = e;
@@ -209,7 +246,8 @@ Test(table, equal_at_grid_nodes)
 
 /* An independent interpolator (recursive 1-D lerps, axis by axis, located by linear search)
  * on random data: both must agree to round-off, whatever the cursor's history. */
-static double ref_interp(const double *data, const saw_sweep_grid *g, const double x[4], int k)
+static double ref_interp_stored(const double *data, const saw_sweep_grid *g, const double x[4],
+                               int k)
 {
     int lo[4];
     double tt[4];
@@ -233,6 +271,18 @@ static double ref_interp(const double *data, const saw_sweep_grid *g, const doub
     for (int m = 0; m < 2; m++)
         v2[m] = v4[2 * m] + tt[1] * (v4[2 * m + 1] - v4[2 * m]);
     return v2[0] + tt[0] * (v2[1] - v2[0]);
+}
+
+/* The same with the derived columns formed from the interpolated moments at x's speed. */
+static double ref_interp(const double *data, const saw_sweep_grid *g, const double x[4], int k)
+{
+    if (!is_derived(k))
+        return ref_interp_stored(data, g, x, k);
+    double rec[SAW_TABLE_NOUT];
+    for (int j = 0; j < SAW_TABLE_NOUT; j++)
+        rec[j] = ref_interp_stored(data, g, x, j);
+    derive(rec, x[3]);
+    return rec[k];
 }
 
 Test(table, agrees_with_independent_interpolator)
@@ -684,6 +734,65 @@ Test(table, table1_record_from_semiwing_derivatives)
         cr_assert(isnan(rec[k]));
 }
 
+/* What a user computes from the dimensional columns, at every point, relative to 1e-12:
+ * L_d = 2 dM_d / Ixx, Cl_d = 2 dM_d / (q S b), L_p = -2 dM_dp / Ixx,
+ * Cl_p = -2 dM_dp (2V/b) / (q S b), with the table's own aircraft constants. */
+static void check_derived_consistent(const saw_table *t, int nq, unsigned seed)
+{
+    const double rho = saw_table_attr_num(t, "rho_kg_m3"), S = saw_table_attr_num(t, "S_m2");
+    const double b = saw_table_attr_num(t, "b_m"), Ixx = saw_table_attr_num(t, "Ixx_kgm2");
+    cr_assert(rho > 0 && S > 0 && b > 0 && Ixx > 0);
+    saw_table_cursor c;
+    saw_table_cursor_init(&c, 1);
+    srand(seed);
+    int checked = 0;
+    for (int q = 0; q < nq; q++) {
+        double x[4];
+        for (int a = 0; a < 4; a++) {
+            const double *v = saw_table_axis(t, a);
+            const int n = saw_table_axis_len(t, a);
+            x[a] = v[0] + (v[n - 1] - v[0]) * rand() / RAND_MAX;
+        }
+        double out[SAW_TABLE_NOUT];
+        const int f = saw_table_interp(t, &c, x, out);
+        cr_assert_geq(f, 0);
+        if (f & SAW_TABLE_BADCELL)
+            continue;
+        const double qSb = 0.5 * rho * x[3] * x[3] * S * b;
+        const double want[6][2] = {
+            {out[SAW_T_L_DTEF], 2 * out[SAW_T_DM_DTEF] / Ixx},
+            {out[SAW_T_L_DLEF], 2 * out[SAW_T_DM_DLEF] / Ixx},
+            {out[SAW_T_L_P], -2 * out[SAW_T_DM_DP] / Ixx},
+            {out[SAW_T_CL_DTEF], 2 * out[SAW_T_DM_DTEF] / qSb},
+            {out[SAW_T_CL_DLEF], 2 * out[SAW_T_DM_DLEF] / qSb},
+            {out[SAW_T_CL_P], -2 * out[SAW_T_DM_DP] * (2 * x[3] / b) / qSb},
+        };
+        for (int k = 0; k < 6; k++)
+            cr_assert(fabs(want[k][0] - want[k][1]) <= 1e-12 * fabs(want[k][1]),
+                      "query %d (%g, %g, %g, %g) derived column %d: %.17g vs %.17g", q, x[0], x[1],
+                      x[2], x[3], k, want[k][0], want[k][1]);
+        checked++;
+    }
+    cr_assert_gt(checked, nq / 2, "only %d of %d queries in converged cells", checked, nq);
+}
+
+Test(table, derived_columns_consistent_off_grid)
+{
+    /* Random stored columns (the derived ones written consistently at the nodes, as the
+     * generator does): off the grid the lookup's derived columns follow the moments. */
+    const char *p = pathf("derived.h5");
+    free(make_table(p, 1, -1, 0));
+    saw_table *t = load_ok(p, NULL);
+    check_derived_consistent(t, 20000, 13);
+    saw_table_free(t);
+    /* and the default wing's generated table, where this used to fail by 5 % */
+    const char *def = getenv("SAW_DEFAULT_TABLE");
+    cr_assert(def, "SAW_DEFAULT_TABLE: the default table (make test sets it)");
+    saw_table *d = load_ok(def, NULL);
+    check_derived_consistent(d, 20000, 17);
+    saw_table_free(d);
+}
+
 /* ---- the programs: saw-sim info / lookup ---- */
 static const char *bin(void)
 {
@@ -741,7 +850,7 @@ Test(table, lookup_program_writes_every_output)
     }
     double x[4] = {1, 2, 3, 25};
     for (int k = 0; k < SAW_TABLE_NOUT; k++)
-        cr_assert_float_eq(v[4 + k], mlin(k, x), 1e-12 * (1 + fabs(v[4 + k])), "output %d", k);
+        cr_assert_float_eq(v[4 + k], mlin_out(k, x), 1e-12 * (1 + fabs(v[4 + k])), "output %d", k);
     cr_assert_eq(v[4 + SAW_TABLE_NOUT], 0);
     /* the clamped row is flagged and reported */
     cr_assert(strstr(read_text("err.txt"), "1 of 2 rows clamped"), "%s", read_text("err.txt"));

@@ -108,6 +108,11 @@ void saw_table_cursor_init(saw_table_cursor *c, int refuse);
 #define SAW_TABLE_BADCELL (1 << 8)            /* some corner not converged: out is NaN */
 
 /* Multilinear interpolation of all outputs at x = {tef_deg, lef_deg, alpha_deg, speed}.
+ * The derived columns L_dtef, L_dlef, L_p, Cl_dtef, Cl_dlef, Cl_p are not interpolated but
+ * formed from the interpolated dM_dtef, dM_dlef, dM_dp at the (clamped) query speed with
+ * the table's rho_kg_m3, S_m2, b_m, Ixx_kgm2 (as the generator forms them at the nodes), so
+ * they agree with the moments at every point; a table lacking one of those attributes
+ * interpolates its stored columns instead.
  * Returns flags >= 0, or SAW_E_DOMAIN if refusing and x is outside the grid (or NaN).
  * Never allocates; thread-safe for distinct cursors. */
 int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
