@@ -217,6 +217,7 @@ int saw_airfoil_naca(saw_airfoil *af, const char *digits, int blunt, int nside, 
         af->y[il] = yc - yt * cos(th);
     }
     snprintf(af->name, sizeof af->name, "NACA %s%s", digits, blunt ? " (blunt TE)" : "");
+    snprintf(af->frame, sizeof af->frame, "NACA equations: the defining chord frame, exactly");
     return SAW_OK;
 }
 
@@ -391,38 +392,10 @@ static int blank(const char *s)
     return *s == '\0';
 }
 
-/* Chord normalisation. A file already in a chord frame -- a node at (0, 0) and the TE
- * mid-point at (1, 0), both within 1e-6 -- is kept bit for bit: its chord line is the one
- * its author meant (for cambered NACA sections the contour pokes ~3e-4 c ahead of the
- * (0, 0) LE point, and re-deriving a chord from the most forward node would tilt the
- * section by ~0.2 deg). Otherwise LE = the node farthest from the TE mid-point (XFOIL's
- * definition), translated to (0, 0), rotated and scaled so that the TE mid-point lands on
- * (1, 0). */
-static void normalise(saw_airfoil *af)
-{
-    int n = af->n, ile = 0, origin = 0;
-    double xte = 0.5 * (af->x[0] + af->x[n - 1]), yte = 0.5 * (af->y[0] + af->y[n - 1]);
-    for (int i = 0; i < n; i++)
-        if (fabs(af->x[i]) < 1e-6 && fabs(af->y[i]) < 1e-6)
-            origin = 1;
-    if (origin && fabs(xte - 1.0) < 1e-6 && fabs(yte) < 1e-6)
-        return;
-    double dmax = -1.0;
-    for (int i = 0; i < n; i++) {
-        double d = hypot(af->x[i] - xte, af->y[i] - yte);
-        if (d > dmax)
-            dmax = d, ile = i;
-    }
-    double x0 = af->x[ile], y0 = af->y[ile];
-    double cx = xte - x0, cy = yte - y0, c2 = cx * cx + cy * cy;
-    for (int i = 0; i < n; i++) {
-        double dx = af->x[i] - x0, dy = af->y[i] - y0;
-        af->x[i] = (dx * cx + dy * cy) / c2;
-        af->y[i] = (dy * cx - dx * cy) / c2;
-    }
-}
+/* The frame of a file's contour (defined with the spline helpers below). */
+static int normalise(saw_airfoil *af, int frame, saw_error *err);
 
-static int load_dat(saw_airfoil *af, const char *path, saw_error *err)
+static int load_dat(saw_airfoil *af, const char *path, int frame, saw_error *err)
 {
     FILE *fp = fopen(path, "r");
     if (!fp)
@@ -508,16 +481,19 @@ static int load_dat(saw_airfoil *af, const char *path, saw_error *err)
         const char *base = strrchr(path, '/');
         snprintf(af->name, sizeof af->name, "%.*s", (int)sizeof af->name - 1, base ? base + 1 : path);
     }
-    normalise(af);
-    /* The chord frame takes the LE as the node farthest from the TE, so one stray node (a
-     * typo such as "0.99726 10.001644") becomes the "LE" and collapses the rest of the
-     * contour; the contour actually used must pass the checks in that frame too. */
+    rc = normalise(af, frame, err);
+    if (rc) {
+        saw_airfoil_free(af);
+        goto done;
+    }
+    /* One stray node (a typo such as "0.99726 10.001644") can move the LE and collapse the
+     * rest of the contour once translated, scaled (or rotated): the contour actually used
+     * must pass the checks in its frame too. */
     rc = saw_airfoil_check(af->n, af->x, af->y, ln, path, err);
     if (rc) {
         if (err) {
             size_t l = strlen(err->msg);
-            snprintf(err->msg + l, sizeof err->msg - l,
-                     " (in the chord frame: LE = the node farthest from the TE)");
+            snprintf(err->msg + l, sizeof err->msg - l, " (in the frame used: %s)", af->frame);
         }
         saw_airfoil_free(af);
         goto done;
@@ -532,7 +508,15 @@ done:
 
 int saw_airfoil_load(saw_airfoil *af, const char *spec, saw_error *err)
 {
+    return saw_airfoil_load_frame(af, spec, SAW_AIRFOIL_FRAME_FILE, err);
+}
+
+int saw_airfoil_load_frame(saw_airfoil *af, const char *spec, int frame, saw_error *err)
+{
     memset(af, 0, sizeof *af);
+    if (frame != SAW_AIRFOIL_FRAME_FILE && frame != SAW_AIRFOIL_FRAME_CHORD)
+        return saw_error_set(err, SAW_E_INVAL,
+                             "airfoil: frame must be file (0) or chord (1), got %d", frame);
     if (!spec || !*spec)
         return saw_error_set(err, SAW_E_INVAL, "airfoil: empty spec (NACAxxxx[x][-blunt] or a .dat file)");
     if (strncasecmp(spec, "NACA", 4) == 0) {
@@ -556,7 +540,7 @@ int saw_airfoil_load(saw_airfoil *af, const char *spec, saw_error *err)
             return saw_airfoil_naca(af, digits, blunt, SAW_AIRFOIL_NACA_NSIDE, err);
         /* not a designation: fall through to a file of that name */
     }
-    return load_dat(af, spec, err);
+    return load_dat(af, spec, frame, err);
 }
 
 /* ---------------------------------------------------------------- spline */
@@ -710,6 +694,7 @@ static int copy_inserting(const saw_airfoil *in, const double *x_fix, int n_fix,
     if (rc)
         return rc;
     memcpy(out->name, in->name, sizeof out->name);
+    memcpy(out->frame, in->frame, sizeof out->frame);
     int ile = saw_airfoil_le_index(in), m = 0;
     for (int i = 0; i < n; i++) {
         out->x[m] = in->x[i];
@@ -812,6 +797,7 @@ int saw_airfoil_repanel_fixed(const saw_airfoil *in, int n_nodes, const double *
         out->x[0] = in->x[0], out->y[0] = in->y[0];
         out->x[n_nodes - 1] = in->x[in->n - 1], out->y[n_nodes - 1] = in->y[in->n - 1];
         memcpy(out->name, in->name, sizeof out->name);
+        memcpy(out->frame, in->frame, sizeof out->frame);
         /* a degenerate contour (nodes ~1e-30 c apart) overflows the spline: refuse it
          * rather than hand NaN geometry to the panel method */
         for (int k = 0; k < n_nodes && rc == SAW_OK; k++)
@@ -830,4 +816,112 @@ int saw_airfoil_repanel_fixed(const saw_airfoil *in, int n_nodes, const double *
 int saw_airfoil_repanel(const saw_airfoil *in, int n_nodes, saw_airfoil *out, saw_error *err)
 {
     return saw_airfoil_repanel_fixed(in, n_nodes, NULL, 0, out, err);
+}
+
+/* ---------------------------------------------------------------- file frames */
+
+/* Arc-length root of f(s) = (kind 0) x'(s), the most forward point, or (kind 1)
+ * (r - r_TE) . r'(s), where the tangent is normal to the line to the TE mid-point (XFOIL's
+ * LEFIND), on the knot intervals either side of node i0; bisection. f falls through zero
+ * going from the upper to the lower surface. No bracket (a degenerate nose): node i0. */
+static double le_root(const spline2 *sp, int i0, int kind, double xte, double yte)
+{
+    const int n = sp->n;
+    double x, y, dx, dy;
+    for (int side = -1; side <= 1; side += 2) {
+        const int j = i0 + side;
+        if (j < 0 || j >= n)
+            continue;
+        double a = sp->s[side < 0 ? j : i0], b = sp->s[side < 0 ? i0 : j];
+        spline_eval(sp, a, &x, &y, &dx, &dy);
+        const double fa = kind == 0 ? dx : (x - xte) * dx + (y - yte) * dy;
+        spline_eval(sp, b, &x, &y, &dx, &dy);
+        const double fb = kind == 0 ? dx : (x - xte) * dx + (y - yte) * dy;
+        if (kind == 0 ? !(fa < 0 && fb >= 0) : !(fa > 0 && fb <= 0))
+            continue;
+        for (int it = 0; it < 200 && b - a > 1e-15 * sp->s[n - 1]; it++) {
+            const double c = 0.5 * (a + b);
+            spline_eval(sp, c, &x, &y, &dx, &dy);
+            const double fc = kind == 0 ? dx : (x - xte) * dx + (y - yte) * dy;
+            if (kind == 0 ? fc < 0 : fc > 0)
+                a = c;
+            else
+                b = c;
+        }
+        return 0.5 * (a + b);
+    }
+    return sp->s[i0];
+}
+
+/* The frame of a file's contour. A file already in a chord frame -- a node at (0, 0) and
+ * the TE mid-point at (1, 0), both within 1e-6 -- is kept bit for bit: its chord line is
+ * the one its author meant (cambered NACA sections poke ~3e-4 c ahead of their (0, 0) LE).
+ * Otherwise, on a spline through the nodes (never a node itself):
+ *  SAW_AIRFOIL_FRAME_FILE: the file's own axes, as XFOIL takes them (alpha from the file's
+ *    x-axis): translated so that the most forward point of the contour (x' = 0) is the
+ *    origin and scaled by 1 / (x_TE - x_LE), its chord projected on x; no rotation, so a
+ *    deflected surface or a twist written into the file stays where it is.
+ *  SAW_AIRFOIL_FRAME_CHORD: the chord line from the LE -- the point where the tangent is
+ *    normal to the line to the TE mid-point (XFOIL's LEFIND) -- to the TE mid-point is
+ *    rotated onto the x-axis, (0, 0) to (1, 0).
+ * af->frame says which was used. */
+static int normalise(saw_airfoil *af, int frame, saw_error *err)
+{
+    const int n = af->n;
+    const double xte = 0.5 * (af->x[0] + af->x[n - 1]), yte = 0.5 * (af->y[0] + af->y[n - 1]);
+    int origin = 0;
+    for (int i = 0; i < n; i++)
+        if (fabs(af->x[i]) < 1e-6 && fabs(af->y[i]) < 1e-6)
+            origin = 1;
+    if (origin && fabs(xte - 1.0) < 1e-6 && fabs(yte) < 1e-6) {
+        snprintf(af->frame, sizeof af->frame, "file, already in a chord frame: kept as written");
+        return SAW_OK;
+    }
+    spline2 sp;
+    int rc = spline_build(&sp, af, err);
+    if (rc)
+        return rc;
+    int i0 = 0;
+    if (frame == SAW_AIRFOIL_FRAME_FILE) {
+        i0 = saw_airfoil_le_index(af);
+    } else {
+        double dmax = -1.0;
+        for (int i = 0; i < n; i++) {
+            const double d = hypot(af->x[i] - xte, af->y[i] - yte);
+            if (d > dmax)
+                dmax = d, i0 = i;
+        }
+    }
+    double x0, y0;
+    spline_eval(&sp, le_root(&sp, i0, frame == SAW_AIRFOIL_FRAME_FILE ? 0 : 1, xte, yte), &x0, &y0,
+                NULL, NULL);
+    spline_free(&sp);
+    if (frame == SAW_AIRFOIL_FRAME_FILE) {
+        const double c = xte - x0;
+        if (!(c > 0))
+            return saw_error_set(err, SAW_E_INVAL,
+                                 "%s: the TE mid-point (x = %g) is not aft of the most forward "
+                                 "point (x = %g)",
+                                 af->name, xte, x0);
+        for (int i = 0; i < n; i++) {
+            af->x[i] = (af->x[i] - x0) / c;
+            af->y[i] = (af->y[i] - y0) / c;
+        }
+        snprintf(af->frame, sizeof af->frame,
+                 "file x-axis (alpha from it): most forward point (%.6g, %.6g) to x = 0, "
+                 "scaled by 1/%.6g",
+                 x0, y0, c);
+        return SAW_OK;
+    }
+    const double cx = xte - x0, cy = yte - y0, c2 = cx * cx + cy * cy;
+    for (int i = 0; i < n; i++) {
+        const double dx = af->x[i] - x0, dy = af->y[i] - y0;
+        af->x[i] = (dx * cx + dy * cy) / c2;
+        af->y[i] = (dy * cx - dx * cy) / c2;
+    }
+    snprintf(af->frame, sizeof af->frame,
+             "chord line: spline LE (%.6g, %.6g) to the TE mid-point, rotated by %.4g deg, "
+             "scaled by 1/%.6g",
+             x0, y0, atan2(cy, cx) * 180.0 / PI, sqrt(c2));
+    return SAW_OK;
 }

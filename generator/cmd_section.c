@@ -26,8 +26,12 @@ static void help(FILE *f)
             "Cl + up, Cm + nose up, moments about points on the chord line.\n\n"
             "  --airfoil SPEC       NACAxxxx, NACAxxxxx (add -blunt for the open TE) or a Selig\n"
             "                       .dat file (default NACA0012)\n"
-            "  --panels N           nodes after re-panelling, clustered at LE and TE; 0 keeps a\n"
-            "                       file's points (default 160)\n"
+            "  --panels N           nodes after re-panelling (N - 1 panels), clustered at LE and\n"
+            "                       TE; 0 keeps a file's points (default 160)\n"
+            "  --frame file|chord   frame of a .dat file: its own x-axis, translated and scaled\n"
+            "                       (file, default, as XFOIL takes it), or its chord line from\n"
+            "                       the spline LE to the TE rotated onto the x-axis (chord);\n"
+            "                       NACA sections always use their defining chord frame\n"
             "  --alpha-deg A|A0:STEP:A1  [deg] angle(s) of attack (default 0)\n"
             "  --tef-deg D          [deg] TE surface deflection, > 0 trailing edge down (default 0)\n"
             "  --lef-deg D          [deg] LE surface deflection, > 0 leading edge down (default 0)\n"
@@ -81,7 +85,7 @@ static int parse_alpha(const char *s, double *a0, double *step, int *count, saw_
 int saw_gen_cmd_section(int argc, char **argv)
 {
     enum { O_AIRFOIL = 256, O_PANELS, O_ALPHA, O_TEF, O_LEF, O_TEH, O_LEH, O_SHAPE, O_MOM, O_CP,
-           O_JSON, O_HELP };
+           O_JSON, O_HELP, O_FRAME };
     static const struct option longopts[] = {
         {"airfoil", required_argument, 0, O_AIRFOIL}, {"panels", required_argument, 0, O_PANELS},
         {"alpha-deg", required_argument, 0, O_ALPHA}, {"tef-deg", required_argument, 0, O_TEF},
@@ -89,8 +93,8 @@ int saw_gen_cmd_section(int argc, char **argv)
         {"le-hinge-xc", required_argument, 0, O_LEH}, {"shape", required_argument, 0, O_SHAPE},
         {"moment-xc", required_argument, 0, O_MOM},   {"cp", required_argument, 0, O_CP},
         {"json", no_argument, 0, O_JSON},             {"help", no_argument, 0, O_HELP},
-        {0, 0, 0, 0}};
-    const char *spec = "NACA0012", *cp_path = NULL, *shape = "smooth";
+        {"frame", required_argument, 0, O_FRAME},     {0, 0, 0, 0}};
+    const char *spec = "NACA0012", *cp_path = NULL, *shape = "smooth", *frame = "file";
     double a0 = 0.0, astep = 0.0, xref = 0.25;
     int nalpha = 1, json = 0, c, rc = SAW_OK;
     saw_section_options o;
@@ -109,6 +113,7 @@ int saw_gen_cmd_section(int argc, char **argv)
         case O_TEH: rc = saw_cli_double("--te-hinge-xc", optarg, &o.te_hinge_xc, &err); break;
         case O_LEH: rc = saw_cli_double("--le-hinge-xc", optarg, &o.le_hinge_xc, &err); break;
         case O_SHAPE: shape = optarg; break;
+        case O_FRAME: frame = optarg; break;
         case O_MOM: rc = saw_cli_double("--moment-xc", optarg, &xref, &err); break;
         case O_CP: cp_path = optarg; break;
         case O_JSON: json = 1; break;
@@ -136,12 +141,19 @@ int saw_gen_cmd_section(int argc, char **argv)
         saw_error_set(&err, SAW_E_INVAL, "--shape: must be smooth or hinged, got '%s'", shape);
         return fail(2, err.msg);
     }
+    int frame_id = SAW_AIRFOIL_FRAME_FILE;
+    if (!strcmp(frame, "chord"))
+        frame_id = SAW_AIRFOIL_FRAME_CHORD;
+    else if (strcmp(frame, "file")) {
+        saw_error_set(&err, SAW_E_INVAL, "--frame: must be file or chord, got '%s'", frame);
+        return fail(2, err.msg);
+    }
     if (!(xref >= -1.0 && xref <= 2.0)) {
         saw_error_set(&err, SAW_E_INVAL, "--moment-xc: must be in [-1, 2], got %g", xref);
         return fail(2, err.msg);
     }
     saw_airfoil af;
-    rc = saw_airfoil_load(&af, spec, &err);
+    rc = saw_airfoil_load_frame(&af, spec, frame_id, &err);
     if (rc)
         return fail(rc == SAW_E_NOMEM ? 1 : 2, err.msg);
     saw_section *s = NULL;
@@ -177,13 +189,19 @@ int saw_gen_cmd_section(int argc, char **argv)
     if (json) {
         printf("{\"airfoil\": ");
         saw_cli_json_str(stdout, af.name);
-        printf(", \"panels\": %d, \"tef_deg\": %.10g, \"lef_deg\": %.10g, \"te_hinge_xc\": %.10g, "
+        printf(", \"frame\": ");
+        saw_cli_json_str(stdout, af.frame);
+        printf(", \"nodes_requested\": %d, \"nodes\": %d, \"panels\": %d, \"tef_deg\": %.10g, "
+               "\"lef_deg\": %.10g, \"te_hinge_xc\": %.10g, "
                "\"le_hinge_xc\": %.10g, \"shape\": \"%s\", \"moment_xc\": %.10g, \"ac_xc\": %.10g,\n"
                " \"rows\": [",
-               np, o.tef_deg, o.lef_deg, o.te_hinge_xc, o.le_hinge_xc, shape, xref, ac);
+               o.panels, np + 1, np, o.tef_deg, o.lef_deg, o.te_hinge_xc, o.le_hinge_xc, shape, xref,
+               ac);
     } else {
-        printf("# %s: %d panels, TE %g deg at x/c %g, LE %g deg at x/c %g, %s; a.c. x/c = %.5f\n",
-               af.name, np, o.tef_deg, o.te_hinge_xc, o.lef_deg, o.le_hinge_xc, shape, ac);
+        printf("# %s: %d nodes, %d panels, TE %g deg at x/c %g, LE %g deg at x/c %g, %s; a.c. x/c = "
+               "%.5f\n# frame: %s\n",
+               af.name, np + 1, np, o.tef_deg, o.te_hinge_xc, o.lef_deg, o.le_hinge_xc, shape, ac,
+               af.frame);
         printf("# %10s %12s %12s %12s\n", "alpha_deg", "cl", "cm_c4", "cm_ref");
     }
     for (int k = 0; k < nalpha; k++) {

@@ -756,8 +756,8 @@ typedef double v2d __attribute__((vector_size(16)));
  * (SAW_E_DOMAIN, out set to NaN). *flags gets the clamp bits. */
 static inline __attribute__((always_inline)) long locate(const saw_table *t, saw_table_cursor *c,
                                                          const double x[SAW_TABLE_NAXES],
-                                                         double out[SAW_TABLE_NOUT],
-                                                         double w[16], int *flags, double *speed)
+                                                         double out[SAW_TABLE_NOUT], double w[16],
+                                                         int *flags, double *speed)
 {
     int cell[SAW_TABLE_NAXES];
     double tt[SAW_TABLE_NAXES];
@@ -871,14 +871,14 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
 #else
 #define INTERP_ATTR
 #endif
-#define INTERP_BODY(KERNEL)                                                                   \
-    double w[16], speed;                                                                      \
-    int flags;                                                                                \
-    long base = locate(t, c, x, out, w, &flags, &speed);                                      \
-    if (base < 0)                                                                             \
-        return (int)base;                                                                     \
-    KERNEL(t->data + base, t->off, w, out);                                                   \
-    derive_columns(t, speed, out);                                                            \
+#define INTERP_BODY(KERNEL)                                                                        \
+    double w[16], speed;                                                                           \
+    int flags;                                                                                     \
+    long base = locate(t, c, x, out, w, &flags, &speed);                                           \
+    if (base < 0)                                                                                  \
+        return (int)base;                                                                          \
+    KERNEL(t->data + base, t->off, w, out);                                                        \
+    derive_columns(t, speed, out);                                                                 \
     return finish(c, out, flags)
 
 INTERP_ATTR static int interp_generic(const saw_table *t, saw_table_cursor *c, const double *x,

@@ -345,7 +345,8 @@ static rigid_expect rigid_closed_form(const saw_section *sec, double alpha_n, do
     rigid_expect r;
     r.M = N * cos(L) * l * l / 2 + t * sin(L) * l;
     r.pitch = t * cos(L) * l - N * sin(L) * l * l / 2;
-    r.dM_dalpha = (qn * cn * c.cl_a * cos(L) * l * l / 2 + qn * cn * cn * c.cm_ref_a * sin(L) * l) / cos(L);
+    r.dM_dalpha =
+        (qn * cn * c.cl_a * cos(L) * l * l / 2 + qn * cn * cn * c.cm_ref_a * sin(L) * l) / cos(L);
     return r;
 }
 
@@ -370,8 +371,9 @@ Test(aero_closed_form, rigid_swept_wing_rolling_moment_of_the_section_torque)
         cr_assert_eq(saw_aero_solve(f.s, &pt, NULL, &r, &err), SAW_OK, "%s", err.msg);
         cr_assert_eq(r.status, SAW_AERO_CONVERGED);
         const rigid_expect x = rigid_closed_form(sec, alphas[i] / cosL, V);
-        cr_log_info("alpha %.4f deg: lift %.3e N, M %.9g vs %.9g, pitch %.9g vs %.9g, dM/da %.9g vs %.9g",
-                    alphas[i] / DEG, r.lift_N, r.M_Nm, x.M, r.pitch_Nm, x.pitch, r.dM_dalpha, x.dM_dalpha);
+        cr_log_info(
+            "alpha %.4f deg: lift %.3e N, M %.9g vs %.9g, pitch %.9g vs %.9g, dM/da %.9g vs %.9g",
+            alphas[i] / DEG, r.lift_N, r.M_Nm, x.M, r.pitch_Nm, x.pitch, r.dM_dalpha, x.dM_dalpha);
         if (i == 0) {
             cr_assert(fabs(r.lift_N) < 1e-7, "zero-lift angle: lift %g", r.lift_N);
             cr_assert(x.M < 0, "a nose-down section moment must roll the wing down: %g", x.M);

@@ -10,12 +10,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "saw/section.h"
 
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
 #define DATA "tests/data/airfoils/"
+#define XDATA "tests/data/xfoil/"
 
 static saw_airfoil load(const char *spec)
 {
@@ -230,6 +232,225 @@ Test(section, file_is_normalised_to_unit_chord)
     }
     saw_airfoil_free(&a);
     saw_airfoil_free(&b);
+}
+
+/* ------------------------------------------------------------------ frames and XFOIL */
+
+/* Write a mirror-symmetric NACA 0012 node set of n nodes (odd: a node at the LE; even: the
+ * two middle nodes straddle it), shifted by (dx, dy) and scaled by k: exactly symmetric
+ * about the line y = dy, not in a chord frame. */
+static void write_symmetric(const char *path, int n, double dx, double dy, double k)
+{
+    FILE *f = fopen(path, "w");
+    cr_assert_not_null(f);
+    fprintf(f, "symmetric NACA 0012, %d nodes\n", n);
+    const int m = n / 2; /* nodes per side, the LE node apart */
+    double *x = malloc(sizeof *x * (m + 1)), *y = malloc(sizeof *y * (m + 1));
+    for (int j = 0; j <= m; j++) { /* j = 0 the TE; half-integer steps when n is even */
+        const double beta = PI * (n % 2 ? (double)j / m : j / (m - 0.5));
+        const double xx = 0.5 * (1 + cos(beta));
+        x[j] = xx;
+        y[j] = 0.6 *
+               (0.2969 * sqrt(xx) + xx * (-0.1260 + xx * (-0.3516 + xx * (0.2843 - 0.1036 * xx))));
+    }
+    for (int j = 0; j < m; j++)
+        fprintf(f, "%.17g %.17g\n", dx + k * x[j], dy + k * y[j]);
+    if (n % 2)
+        fprintf(f, "%.17g %.17g\n", dx, dy);
+    for (int j = m - 1; j >= 0; j--)
+        fprintf(f, "%.17g %.17g\n", dx + k * x[j], dy - k * y[j]);
+    fclose(f);
+    free(x);
+    free(y);
+}
+
+Test(section, symmetric_file_any_node_count_has_no_lift_at_zero_alpha)
+{
+    /* A symmetric file out of any chord frame (shifted, scaled): its own x-axis is the
+     * symmetry line, so Cl(0) = Cm(0) = 0 to round-off, with an odd or an even node count
+     * (no node at the LE), re-panelled or not. Rotating the chord onto the node farthest
+     * from the TE (one of the two middle nodes when n is even) tilted it. */
+    char path[64];
+    const int ns[2] = {121, 120};
+    for (int i = 0; i < 2; i++) {
+        snprintf(path, sizeof path, "/tmp/saw_sym_%d_%d.dat", (int)getpid(), ns[i]);
+        write_symmetric(path, ns[i], 0.3, -0.1, 2.0);
+        const int panels[2] = {0, 160};
+        for (int k = 0; k < 2; k++) {
+            saw_section_options o = opts(panels[k]);
+            saw_section_coef c = solve_at(path, &o, 0);
+            cr_assert(fabs(c.cl) < 1e-12 && fabs(c.cm_c4) < 1e-12,
+                      "%d nodes, panels %d: Cl %g Cm %g", ns[i], panels[k], c.cl, c.cm_c4);
+            o.tef_deg = 0;
+            saw_section_coef a = solve_at(path, &o, 4);
+            cr_assert(a.cl > 0.45, "and a lifting case is not trivial: %g", a.cl);
+        }
+        remove(path);
+    }
+    /* XFOIL's own PANE output of NACA 0012 (written to 7 digits, no node at (0, 0)) */
+    saw_section_options o = opts(160);
+    saw_section_coef c = solve_at(XDATA "naca0012_xfoil_pane.dat", &o, 0);
+    cr_assert(fabs(c.cl) < 1e-5, "XFOIL's NACA 0012 file: Cl(0) = %g (the rotation gave -0.0063)",
+              c.cl);
+}
+
+/* Write the generated contour g turned by rot [rad] (+ nose up) about its LE, then scaled
+ * by k and shifted by (dx, dy). */
+static void write_turned(const char *path, const saw_airfoil *g, double rot, double k, double dx,
+                         double dy)
+{
+    FILE *f = fopen(path, "w");
+    cr_assert_not_null(f);
+    fprintf(f, "%s turned %g deg\n", g->name, rot / DEG);
+    const double r = -rot; /* nose up: the TE goes down */
+    for (int i = 0; i < g->n; i++)
+        fprintf(f, "%.17g %.17g\n", dx + k * (g->x[i] * cos(r) - g->y[i] * sin(r)),
+                dy + k * (g->x[i] * sin(r) + g->y[i] * cos(r)));
+    fclose(f);
+}
+
+Test(section, frame_of_a_file_is_its_own_x_axis_or_the_spline_chord_line)
+{
+    /* The generated NACA 2412 turned 3 deg nose up, scaled and shifted. By default alpha is
+     * measured from the file's x-axis, so the section sits at +3 deg: Cl(0) = Cl(3) of the
+     * built-in (per the chord projected on x: cos 3 deg = 0.9986). With the chord frame the
+     * LE is the spline point whose tangent is normal to the chord (XFOIL's LEFIND), which
+     * for a cambered section is not the defining (0, 0): the frame is that of the same
+     * contour untouched in the chord frame, to round-off, and it lies 0.08 deg from the
+     * defining chord. */
+    saw_airfoil g = load("NACA2412");
+    char p0[64], p3[64];
+    snprintf(p0, sizeof p0, "/tmp/saw_rot0_%d.dat", (int)getpid());
+    snprintf(p3, sizeof p3, "/tmp/saw_rot3_%d.dat", (int)getpid());
+    write_turned(p0, &g, 0.0, 1.0, 0.0, 1e-3); /* shifted by 1e-3: not a chord frame */
+    write_turned(p3, &g, 3 * DEG, 1.7, 0.1, 0.2);
+    saw_section_options o = opts(160);
+    saw_section_coef ref3 = solve_at("NACA2412", &o, 3), file0 = solve_at(p3, &o, 0);
+    cr_assert(fabs(file0.cl * cos(3 * DEG) / ref3.cl - 1) < 2e-4,
+              "file frame: Cl(0) %g (x cos 3 deg) vs "
+              "built-in Cl(3) %g",
+              file0.cl * cos(3 * DEG), ref3.cl);
+    saw_airfoil a, b;
+    saw_error e;
+    cr_assert_eq(saw_airfoil_load_frame(&a, p0, SAW_AIRFOIL_FRAME_CHORD, &e), SAW_OK, "%s", e.msg);
+    cr_assert_eq(saw_airfoil_load_frame(&b, p3, SAW_AIRFOIL_FRAME_CHORD, &e), SAW_OK, "%s", e.msg);
+    cr_assert(strstr(b.frame, "chord line"), "%s", b.frame);
+    double worst = 0;
+    for (int i = 0; i < a.n; i++)
+        worst = fmax(worst, hypot(a.x[i] - b.x[i], a.y[i] - b.y[i]));
+    cr_assert(worst < 1e-12, "chord frames of the turned and untouched contour differ by %g",
+              worst);
+    /* the LEFIND chord of NACA 2412 against its defining chord, from the image of the
+     * defining LE node (0, 0) (the middle node) and of the TE mid-point, now (1, 0) */
+    const int mid = a.n / 2;
+    cr_assert(g.x[mid] == 0 && g.y[mid] == 0);
+    const double tilt = atan2(-a.y[mid], 1.0 - a.x[mid]) / DEG;
+    cr_log_info("NACA 2412: LEFIND chord vs defining chord %.4f deg (%s)", tilt, a.frame);
+    cr_assert(fabs(tilt) > 0.01 && fabs(tilt) < 0.3, "tilt %g deg", tilt);
+    saw_airfoil_free(&a);
+    saw_airfoil_free(&b);
+    saw_airfoil_free(&g);
+    remove(p0);
+    remove(p3);
+}
+
+/* One row of tests/data/xfoil/refs.csv. */
+typedef struct xref {
+    char airfoil[32], surface[8];
+    double delta, alpha, cl, cm;
+} xref;
+
+static int read_refs(xref *r, int cap)
+{
+    FILE *f = fopen(XDATA "refs.csv", "r");
+    cr_assert_not_null(f, "tests/data/xfoil/refs.csv (make_refs.py writes it)");
+    char line[256];
+    int n = 0;
+    while (fgets(line, sizeof line, f) && n < cap) {
+        if (line[0] == '#' || !strncmp(line, "airfoil", 7))
+            continue;
+        char *a = strtok(line, ","), *sf = strtok(NULL, ",");
+        cr_assert(a && sf);
+        snprintf(r[n].airfoil, sizeof r[n].airfoil, "%s", a);
+        snprintf(r[n].surface, sizeof r[n].surface, "%s", sf);
+        r[n].delta = atof(strtok(NULL, ","));
+        r[n].alpha = atof(strtok(NULL, ","));
+        r[n].cl = atof(strtok(NULL, ","));
+        r[n].cm = atof(strtok(NULL, ","));
+        n++;
+    }
+    fclose(f);
+    return n;
+}
+
+Test(section, naca_built_ins_agree_with_xfoil_inviscid)
+{
+    /* XFOIL 6.99 (PANE, 350 nodes) on the Abbott & von Doenhoff contours that the built-ins
+     * generate, clean and with hinged TE (0.75) and LE (0.15) surfaces of +-10 deg, alpha
+     * -4..8: within 0.5 % in Cl (0.003 where |Cl| < 0.6) and 0.002 in Cm (XFOIL prints four
+     * decimals). saw at its default 160 nodes. */
+    static xref r[400];
+    const int n = read_refs(r, 400);
+    cr_assert_geq(n, 7 * 15);
+    double worst_cl = 0, worst_cm = 0;
+    for (int i = 0; i < n; i++) {
+        saw_section_options o = opts(160);
+        o.te_shape = o.le_shape = SAW_SECTION_HINGED;
+        if (!strcmp(r[i].surface, "te"))
+            o.tef_deg = r[i].delta;
+        else if (!strcmp(r[i].surface, "le"))
+            o.lef_deg = r[i].delta;
+        saw_section_coef c = solve_at(r[i].airfoil, &o, r[i].alpha);
+        const double dcl = fabs(c.cl - r[i].cl), dcm = fabs(c.cm_c4 - r[i].cm);
+        const double tol = fmax(0.005 * fabs(r[i].cl), 0.003);
+        worst_cl = fmax(worst_cl, dcl / tol);
+        worst_cm = fmax(worst_cm, dcm / 0.002);
+        cr_assert(dcl <= tol && dcm <= 0.002,
+                  "%s %s %g deg, alpha %g: Cl %.5f vs XFOIL %.4f, Cm %.5f vs %.4f", r[i].airfoil,
+                  r[i].surface, r[i].delta, r[i].alpha, c.cl, r[i].cl, c.cm_c4, r[i].cm);
+    }
+    cr_log_info("%d XFOIL points: worst Cl error %.2f of its tolerance, Cm %.2f", n, worst_cl,
+                worst_cm);
+}
+
+Test(section, xfoil_flap_file_matches_the_hinged_surface)
+{
+    /* XFOIL's FLAP geometry (NACA 0012, aft 25 % turned -10 deg about (0.75, 0)) read as a
+     * file keeps its frame: Cl and Cm agree with saw's own hinged surface on the clean
+     * section. The file frame scales by the projected chord x_TE - x_LE (0.99619 here, the
+     * turned TE): coefficients per that chord times it, and times its square for Cm about
+     * the same physical point (0.25, 0), are those per the undeflected chord. */
+    saw_airfoil af = load(XDATA "naca0012_flap_te-10.dat");
+    cr_assert(strstr(af.frame, "file x-axis"), "%s", af.frame);
+    FILE *f = fopen(XDATA "naca0012_flap_te-10.dat", "r");
+    char line[256];
+    double x, y, x_first = NAN, x_last = NAN;
+    cr_assert(fgets(line, sizeof line, f));
+    while (fscanf(f, "%lf %lf", &x, &y) == 2) {
+        if (isnan(x_first))
+            x_first = x;
+        x_last = x;
+    }
+    fclose(f);
+    /* the projected chord: TE mid-point x (the file's most forward point is at x = 0 to
+     * 1e-6, XFOIL's LE) */
+    const double c = 0.5 * (x_first + x_last);
+    cr_assert(fabs(c - 0.9962) < 1e-3, "projected chord %g", c);
+    saw_section_options o = opts(0);
+    saw_section *s = make(&af, &o);
+    saw_section_options h = opts(160);
+    h.te_shape = SAW_SECTION_HINGED;
+    h.tef_deg = -10;
+    for (int a = -4; a <= 8; a += 6) {
+        saw_section_coef fc = coef_of(s, a, 0.25 / c), hc = solve_at("NACA0012", &h, a);
+        cr_log_info("alpha %d: file Cl %.5f (x c = %.5f), hinged %.5f", a, fc.cl, fc.cl * c, hc.cl);
+        cr_assert(fabs(fc.cl * c - hc.cl) < fmax(0.003 * fabs(hc.cl), 0.002),
+                  "alpha %d: file %.5f vs hinged %.5f", a, fc.cl * c, hc.cl);
+        cr_assert(fabs(fc.cm_ref * c * c - hc.cm_c4) < 0.002, "alpha %d: Cm %.5f vs %.5f", a,
+                  fc.cm_ref * c * c, hc.cm_c4);
+    }
+    saw_section_free(s);
+    saw_airfoil_free(&af);
 }
 
 /* ------------------------------------------------------------------ Karman-Trefftz */

@@ -247,7 +247,7 @@ Test(table, equal_at_grid_nodes)
 /* An independent interpolator (recursive 1-D lerps, axis by axis, located by linear search)
  * on random data: both must agree to round-off, whatever the cursor's history. */
 static double ref_interp_stored(const double *data, const saw_sweep_grid *g, const double x[4],
-                               int k)
+                                int k)
 {
     int lo[4];
     double tt[4];

@@ -3,8 +3,16 @@
  * sections from their standard equations, Selig .dat files (validated, chord-normalised),
  * and re-panelling along an arc-length cubic spline with nodes clustered at LE and TE.
  *
- * Contours are closed, chord-normalised, counter-clockwise: upper TE -> LE -> lower TE
- * (Selig order), LE at (0, 0), TE (mid-point of the two TE nodes) at (1, 0).
+ * Contours are closed, counter-clockwise: upper TE -> LE -> lower TE (Selig order), in a
+ * frame whose x-axis is the one alpha is measured from:
+ *  - a NACA section stays in its defining chord frame, LE (0, 0), TE mid-point (1, 0);
+ *  - a file already in a chord frame (a node at (0, 0), TE mid-point at (1, 0)) is kept
+ *    as written;
+ *  - any other file keeps its own axes by default (SAW_AIRFOIL_FRAME_FILE, as XFOIL takes
+ *    a file): translated so that its most forward point is at x = 0 and scaled by its chord
+ *    projected on x, never rotated; or, asked for (SAW_AIRFOIL_FRAME_CHORD), its chord line
+ *    from the spline LE (tangent normal to the line to the TE, XFOIL's LEFIND) to the TE
+ *    mid-point is rotated onto (0, 0) - (1, 0). saw_airfoil.frame says which.
  */
 #ifndef SAW_AIRFOIL_H
 #define SAW_AIRFOIL_H
@@ -17,7 +25,10 @@ typedef struct saw_airfoil {
     double *x;  /* [-] x/c */
     double *y;  /* [-] y/c */
     char name[128];
+    char frame[160]; /* which frame the contour is in (see the file header), for output */
 } saw_airfoil;
+
+enum { SAW_AIRFOIL_FRAME_FILE = 0, SAW_AIRFOIL_FRAME_CHORD = 1 };
 
 /* Nodes per surface (TE to LE inclusive) of a generated NACA section: cosine spacing in x,
  * dense enough that the re-panelling spline reproduces the equations to < 1e-6 c. */
@@ -27,6 +38,9 @@ typedef struct saw_airfoil {
  * standard open trailing edge; default sharp, closed) or a Selig .dat file path.
  * A malformed file is refused with "file:line: reason". */
 int saw_airfoil_load(saw_airfoil *af, const char *spec, saw_error *err);
+/* The same with the frame of a file chosen: SAW_AIRFOIL_FRAME_FILE (saw_airfoil_load's) or
+ * SAW_AIRFOIL_FRAME_CHORD; NACA sections ignore it (their frame is exact). */
+int saw_airfoil_load_frame(saw_airfoil *af, const char *spec, int frame, saw_error *err);
 void saw_airfoil_free(saw_airfoil *af);
 
 /* NACA section from its digits ("0012", "2412", "23012", "23112"): 4-digit (Abbott & von
