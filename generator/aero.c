@@ -995,8 +995,17 @@ int saw_aero_solver_stations(const saw_aero_solver *s, saw_aero_station *st)
         const double le = m->l_e;
         st[e].s_m = m->s_m[e];
         st[e].y_m = m->y_m[e];
-        st[e].w_m = 0.5 * (u[0] + u[3]) + le * (u[1] - u[4]) / 8.0; /* Hermite at mid-point */
-        st[e].theta_deg = s->th[e] / DEG;
+        /* Exact mid-point values of the element under its uniform loads N and t (P. Tong,
+         * AIAA J. 7(1), 1969: nodal values exact; the interior adds the clamped-clamped
+         * particular solution, which for the coupled element is t l^2/(8 GJ) in twist and
+         * N l^4/(384 EIb) in deflection, EIb = EI - K^2/GJ, whatever K): the nodal
+         * interpolants (Hermite w, the twist with its bubble) plus those two terms. */
+        const saw_wing *w = &m->wing;
+        const double cn = m->c_n[e], t = s->q_n * cn * cn * s->cm[e];
+        const double EIb = w->EI[e] - w->K[e] * w->K[e] / w->GJ[e];
+        st[e].w_m = 0.5 * (u[0] + u[3]) + le * (u[1] - u[4]) / 8.0 +
+                    s->Nn[e] * le * le * le * le / (384.0 * EIb);
+        st[e].theta_deg = (s->th[e] + t * le * le / (8.0 * w->GJ[e])) / DEG;
         st[e].alpha_n_deg = s->alpha_n[e] / DEG;
         st[e].cl = s->cl[e];
         st[e].lift_N_m = s->Nn[e];

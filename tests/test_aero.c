@@ -376,6 +376,21 @@ Test(aero_closed_form, rigid_swept_wing_rolling_moment_of_the_section_torque)
             alphas[i] / DEG, r.lift_N, r.M_Nm, x.M, r.pitch_Nm, x.pitch, r.dM_dalpha, x.dM_dalpha);
         if (i == 0) {
             cr_assert(fabs(r.lift_N) < 1e-7, "zero-lift angle: lift %g", r.lift_N);
+            /* the uniform torque twists the cantilever as theta(s) = t (l s - s^2/2) / GJ:
+             * the stations report it exactly (the interpolated nodal twist alone misses
+             * t l_e^2 / (8 GJ), 1.7 % at the root station) */
+            saw_aero_station st[15];
+            cr_assert_eq(saw_aero_solver_stations(f.s, st), SAW_OK);
+            const double L = SWEEP_R * DEG, l = L_M / cos(L), cn = C_M * cos(L);
+            const double qn = 0.5 * RHO * V * V * cos(L) * cos(L);
+            saw_section_coef cz;
+            saw_section_eval(sec, a0, EA_XC, &cz);
+            const double t = qn * cn * cn * cz.cm_ref;
+            for (int e = 0; e < 15; e++) {
+                const double sm = st[e].s_m, th = t * (l * sm - sm * sm / 2) / 1e12;
+                cr_assert(fabs(st[e].theta_deg * DEG / th - 1) < 1e-6, "station %d: twist %.9g vs %.9g rad",
+                          e, st[e].theta_deg * DEG, th);
+            }
             cr_assert(x.M < 0, "a nose-down section moment must roll the wing down: %g", x.M);
         }
         cr_assert(fabs(r.M_Nm / x.M - 1) < 1e-7, "M %.9g vs %.9g", r.M_Nm, x.M);

@@ -65,9 +65,12 @@ typedef struct saw_aero_result {
 typedef struct saw_aero_station {
     double s_m;       /* [m] station (beam mid-point) along the EA */
     double y_m;       /* [m] spanwise position */
-    double w_m;       /* [m] deflection */
-    double theta_deg; /* [deg] twist about the EA */
-    double alpha_n_deg; /* [deg] normal angle of attack */
+    double w_m;       /* [m] deflection at the station, exact (see theta_deg) */
+    double theta_deg; /* [deg] twist about the EA at the station, exact for the beam's
+                         uniform loads: the element's interpolated twist theta_e (the one
+                         alpha_n uses) plus its own torque's t l^2/(8 GJ); likewise w_m holds
+                         N l^4/(384 (EI - K^2/GJ)) (docs/aeroelastic.md §2) */
+    double alpha_n_deg; /* [deg] normal angle of attack, from theta_e */
     double cl;        /* [-] section lift coefficient (normal) */
     double lift_N_m;  /* [N/m] lift per unit EA length */
 } saw_aero_station;
