@@ -14,8 +14,10 @@
  *
  * Semi-wing = the right wing. Outputs (DESIGN.md §2): lift_N is the semi-wing's total
  * upward aerodynamic force; M_Nm its moment about the body x axis through the root,
- * positive for upward lift (M = sum lift_i * y_i); pitch_Nm the moment about the body y
- * axis through the root EA point, + nose up.
+ * positive for upward lift: M = sum (lift_i y_i + t_i sin L) l_e, the vertical force's arm
+ * plus the body-x component of the section torque t_i about the swept EA (docs/
+ * aeroelastic.md §1.4); pitch_Nm the moment about the body y axis through the root EA
+ * point, + nose up.
  */
 #ifndef SAW_AERO_H
 #define SAW_AERO_H
@@ -63,9 +65,12 @@ typedef struct saw_aero_result {
 typedef struct saw_aero_station {
     double s_m;       /* [m] station (beam mid-point) along the EA */
     double y_m;       /* [m] spanwise position */
-    double w_m;       /* [m] deflection */
-    double theta_deg; /* [deg] twist about the EA */
-    double alpha_n_deg; /* [deg] normal angle of attack */
+    double w_m;       /* [m] deflection at the station, exact (see theta_deg) */
+    double theta_deg; /* [deg] twist about the EA at the station, exact for the beam's
+                         uniform loads: the element's interpolated twist theta_e (the one
+                         alpha_n uses) plus its own torque's t l^2/(8 GJ); likewise w_m holds
+                         N l^4/(384 (EI - K^2/GJ)) (docs/aeroelastic.md §2) */
+    double alpha_n_deg; /* [deg] normal angle of attack, from theta_e */
     double cl;        /* [-] section lift coefficient (normal) */
     double lift_N_m;  /* [N/m] lift per unit EA length */
 } saw_aero_station;
