@@ -16,15 +16,15 @@
  * projected on the normal of the tilted section, hence the cphi in alpha_n. Both are
  * differentiated exactly in the tangent.
  *
- * Solve R(d) = K d - F(d) = 0 (eq. (2)) by Newton with T = K - dF/dd, band LU (dgbtrf), or by
+ * Solve R(d) = K d - F(d) = 0 (eq. (2)) by Newton with T = K - dF/dd, band LU (saw/band.h: LAPACK dgbtf2 written out), or by
  * the paper's fixed point K d_{j+1} = F(d_j) (eq. (3)) with the beam's Cholesky.
  * Divergence: det T <= 0 at the solution (an odd number of real eigenvalues of T crossed
  * zero; the first crossing is static divergence). Sensitivities dd/dx = T^-1 dF/dx.
  */
 #include "saw/aero.h"
+#include "saw/band.h"
 
 #include <assert.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,7 +41,7 @@
 #define WS_CACHE 8 /* workspace-private section pairs (LRU); a solve needs at most 4 */
 
 /* Each beam couples the 6 dofs of its two nodes, so K and the aerodynamic tangent are
- * banded with 5 sub- and super-diagonals: LU in LAPACK band storage (dgbtrf) costs
+ * banded with 5 sub- and super-diagonals: LU in LAPACK band storage (saw_band_factor) costs
  * ~n kl (kl+ku) flops instead of 2n^3/3 and is what keeps a solve at tens of us. Storage:
  * A(i, j) at AB[(KL + KU + i - j) + j BAND_LD], BAND_LD = 2 KL + KU + 1 (room for fill-in). */
 #define BAND_KL 5
@@ -84,7 +84,7 @@ struct saw_aero_solver {
     const saw_aero_model *m;
     int n, ndof;
     double *d, *F, *R, *T, *rhs, *glift, *gM, *dsave, *hist;
-    lapack_int *ipiv;
+    int *ipiv;
     int nhist;
     /* per station, from the last load evaluation */
     double *alpha_n, *cl, *cm, *cla, *cma, *wp, *th, *cphi, *dadwp, *Nn;
@@ -516,7 +516,7 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     /* One block: d F R dsave glift gM (6 nd) + T (band) + rhs (4 nd) + hist + 10 station arrays. */
     const size_t total = 6 * nd + BAND_LD * nd + 4 * nd + nh + 10 * ns;
     s->d = calloc(total, sizeof(double));
-    s->ipiv = calloc(nd, sizeof(lapack_int));
+    s->ipiv = calloc(nd, sizeof(int));
     s->sec = calloc(ns, sizeof *s->sec);
     if (!s->d || !s->ipiv || !s->sec) {
         saw_aero_solver_free(s);
@@ -701,7 +701,7 @@ static int factor_tangent(saw_aero_solver *s)
 {
     double t0 = s->timing ? now_s() : 0.0;
     const int nd = s->ndof;
-    lapack_int info = LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, nd, nd, BAND_KL, BAND_KU, s->T, BAND_LD, s->ipiv);
+    int info = saw_band_factor(nd, BAND_KL, BAND_KU, s->T, BAND_LD, s->ipiv);
     int sign = 1;
     if (info != 0) {
         sign = 0;
@@ -709,7 +709,7 @@ static int factor_tangent(saw_aero_solver *s)
         for (int i = 0; i < nd; i++) {
             if (s->T[band(i, i)] < 0)
                 sign = -sign;
-            if (s->ipiv[i] != i + 1)
+            if (s->ipiv[i] != i)
                 sign = -sign;
         }
     }
@@ -723,8 +723,7 @@ static int factor_tangent(saw_aero_solver *s)
 static void lu_solve(saw_aero_solver *s, double *b, int nrhs)
 {
     double t0 = s->timing ? now_s() : 0.0;
-    LAPACKE_dgbtrs_work(LAPACK_COL_MAJOR, 'N', s->ndof, BAND_KL, BAND_KU, nrhs, s->T, BAND_LD, s->ipiv, b,
-                   s->ndof);
+    saw_band_solve(s->ndof, BAND_KL, BAND_KU, nrhs, s->T, BAND_LD, s->ipiv, b, s->ndof);
     if (s->timing)
         s->tm.factor_s += now_s() - t0;
 }
