@@ -16,8 +16,8 @@
  * projected on the normal of the tilted section, hence the cphi in alpha_n. Both are
  * differentiated exactly in the tangent.
  *
- * Solve R(d) = K d - F(d) = 0 (eq. (2)) by Newton with T = K - dF/dd, band LU (saw/band.h: LAPACK dgbtf2 written out), or by
- * the paper's fixed point K d_{j+1} = F(d_j) (eq. (3)) with the beam's Cholesky.
+ * Solve R(d) = K d - F(d) = 0 (eq. (2)) by Newton with T = K - dF/dd, band LU (saw/band.h,
+ * LAPACK's dgbtf2 written out), or by the paper's fixed point K d_{j+1} = F(d_j) (eq. (3)) with the beam's Cholesky.
  * Divergence: det T <= 0 at the solution (an odd number of real eigenvalues of T crossed
  * zero; the first crossing is static divergence). Sensitivities dd/dx = T^-1 dF/dx.
  */
