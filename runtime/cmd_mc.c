@@ -271,6 +271,13 @@ int saw_sim_cmd_mc(int argc, char **argv)
     }
 
     const saw_mc_info *mi = saw_mc_metric_info();
+    long n_env = 0; /* ok runs past the flutter margin */
+    for (long i = 0; i < res->runs; i++)
+        n_env += res->status[i] == SAW_OK && res->metric[SAW_MC_ENVELOPE * res->runs + i] > 0;
+    if (n_env)
+        fprintf(stderr, NAME ": warning: %ld of %ld runs fly past V_F / %.3g (the flutter "
+                        "margin; metric envelope_exceeded)\n",
+                n_env, res->n_ok, sc.env_margin);
     if (json) {
         printf("{\"output\": ");
         saw_cli_json_str(stdout, out_path);
@@ -283,7 +290,7 @@ int saw_sim_cmd_mc(int argc, char **argv)
                res->runs, res->n_ok, (unsigned long long)mo.seed, res->threads, res->wall_s,
                res->wall_s > 0 ? (double)res->runs / res->wall_s : 0.0, sc.w20_m_s);
         saw_cli_json_num(stdout, res->v_rev_m_s, 10);
-        printf(", \"first_error\": ");
+        printf(", \"envelope_exceeded_runs\": %ld, \"first_error\": ", n_env);
         if (res->first_error[0])
             saw_cli_json_str(stdout, res->first_error);
         else
@@ -306,6 +313,8 @@ int saw_sim_cmd_mc(int argc, char **argv)
                res->wall_s > 0 ? (double)res->runs / res->wall_s : 0.0);
         if (res->first_error[0])
             printf("first failure: %s\n", res->first_error);
+        printf("runs past the flutter margin (V_peak x %.3g > V_F): %ld of %ld\n", sc.env_margin,
+               n_env, res->n_ok);
         printf("%-24s %-6s %11s %11s %11s %11s %11s %8s\n", "metric", "units", "mean", "std",
                "p50", "p90", "p99", "worst");
         for (int k = 0; k < SAW_MC_NMETRIC; k++)

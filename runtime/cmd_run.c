@@ -49,6 +49,8 @@ static void usage(FILE *f)
             "      --strategy NAME  te | le | te-reversal | allocate   [default: the scenario's]\n"
             "      --aero MODE      table | direct | linear            [default: the scenario's]\n"
             "  -c, --config F       wing config: refuse a stale table; needed by --aero direct\n"
+            "      --envelope MODE  warn | strict: flying past V_F / [envelope] flutter_margin\n"
+            "                       warns on stderr, or is refused   [default: the scenario's]\n"
             "      --seed K         turbulence seed (integer)          [default: the scenario's]\n"
             "      --run I          run index of the turbulence stream [default 0]\n"
             "  -o, --output FILE    CSV time series (one row every sim.record_every steps)\n"
@@ -88,6 +90,21 @@ static void summary_json(FILE *f, const saw_scenario *sc, const saw_sim *sim,
     saw_cli_json_num(f, m->max_lef_deg, 9);
     fprintf(f, ",\"v_te_reversal_m_s\":");
     saw_cli_json_num(f, m->v_rev_m_s, 9);
+    const char *vf_src;
+    saw_sim_flutter_speed(sim, &vf_src);
+    fprintf(f, ",\"envelope\":{\"v_peak_m_s\":");
+    saw_cli_json_num(f, m->v_peak_m_s, 9);
+    fprintf(f, ",\"v_flutter_m_s\":");
+    if (isinf(m->v_flutter_m_s))
+        fprintf(f, "\"none\"");
+    else
+        saw_cli_json_num(f, m->v_flutter_m_s, 9);
+    fprintf(f, ",\"v_flutter_source\":\"%s\",\"v_peak_over_v_flutter\":", vf_src);
+    saw_cli_json_num(f, m->v_over_vf, 9);
+    fprintf(f, ",\"flutter_margin\":");
+    saw_cli_json_num(f, sc->env_margin, 9);
+    fprintf(f, ",\"mode\":\"%s\",\"exceeded\":%s}", sc->env_strict ? "strict" : "warn",
+            m->envelope_exceeded ? "true" : "false");
     fprintf(f, ",\"diverged\":%s,\"lookups\":%llu,\"clamped\":{\"tef\":%llu,\"lef\":%llu,"
                "\"alpha\":%llu,\"speed\":%llu},\"bad_cells\":%llu,\"step_windows\":[",
             m->diverged ? "true" : "false", (unsigned long long)m->lookups,
@@ -118,6 +135,26 @@ static void summary_json(FILE *f, const saw_scenario *sc, const saw_sim *sim,
     fprintf(f, "]}\n");
 }
 
+static void envelope_text(FILE *f, const saw_scenario *sc, const saw_sim *sim,
+                          const saw_sim_metrics *m)
+{
+    const char *src;
+    saw_sim_flutter_speed(sim, &src);
+    if (isnan(m->v_flutter_m_s))
+        fprintf(f, "flutter envelope: peak airspeed %.2f m/s; V_F unknown (no flutter speed in "
+                   "the table or the scenario): not checked\n",
+                m->v_peak_m_s);
+    else if (isinf(m->v_flutter_m_s))
+        fprintf(f, "flutter envelope: peak airspeed %.2f m/s; no flutter below the analysed "
+                   "speeds (%s)\n",
+                m->v_peak_m_s, src);
+    else
+        fprintf(f, "flutter envelope: peak airspeed %.2f m/s = %.3f V_F (V_F %.2f m/s from the "
+                   "%s; margin %.3g required): %s\n",
+                m->v_peak_m_s, m->v_over_vf, m->v_flutter_m_s, src, sc->env_margin,
+                m->envelope_exceeded ? "EXCEEDED" : "ok");
+}
+
 static void summary_text(FILE *f, const saw_scenario *sc, const saw_sim *sim,
                          const saw_sim_metrics *m, double wall_s, const char *csv)
 {
@@ -128,6 +165,7 @@ static void summary_text(FILE *f, const saw_scenario *sc, const saw_sim *sim,
         fprintf(f, "TE reversal speed (trim curve): none in the scenario's speed range\n");
     else
         fprintf(f, "TE reversal speed (trim curve): %.2f m/s\n", m->v_rev_m_s);
+    envelope_text(f, sc, sim, m);
     fprintf(f, "tracking error: RMS %.4f deg/s, max %.4f deg/s, max after settling %.4f deg/s\n",
             m->rms_err_deg_s, m->max_err_deg_s, m->max_err_settled_deg_s);
     fprintf(f, "windows tracked (|e| within %.0f%% of the step by %.3g s): %d of %d; worst "
@@ -183,11 +221,12 @@ int saw_sim_cmd_run(int argc, char **argv)
     static const struct option longopts[] = {
         {"tables", required_argument, NULL, 't'}, {"scenario", required_argument, NULL, 's'},
         {"strategy", required_argument, NULL, 'S'}, {"aero", required_argument, NULL, 'A'},
+        {"envelope", required_argument, NULL, 'E'},
         {"config", required_argument, NULL, 'c'}, {"seed", required_argument, NULL, 'K'},
         {"run", required_argument, NULL, 'R'},    {"output", required_argument, NULL, 'o'},
         {"json", no_argument, NULL, 'j'},         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
-    const char *tpath = NULL, *spath = NULL, *cpath = NULL, *out = NULL;
+    const char *tpath = NULL, *spath = NULL, *cpath = NULL, *out = NULL, *envelope = NULL;
     int strategy = -1, mode = -1, json = 0, seed = -1, runi = 0;
     saw_error err = {0};
     optind = 1;
@@ -207,6 +246,14 @@ int saw_sim_cmd_run(int argc, char **argv)
                                 "allocate, got '%s'\n", optarg);
                 return 2;
             }
+            break;
+        case 'E':
+            if (strcmp(optarg, "warn") && strcmp(optarg, "strict")) {
+                fprintf(stderr, "saw-sim run: --envelope: must be warn or strict, got '%s'\n",
+                        optarg);
+                return 2;
+            }
+            envelope = optarg;
             break;
         case 'A':
             if ((mode = saw_scenario_aero_parse(optarg)) < 0) {
@@ -267,6 +314,11 @@ int saw_sim_cmd_run(int argc, char **argv)
         goto done_noscn;
     if (mode >= 0 && mode != sc.aero) {
         saw_scenario_set ov = {"sim", "aero", saw_scenario_aero_name(mode)};
+        if (saw_scenario_override(&sc, &ov, 1, &err))
+            goto done;
+    }
+    if (envelope) {
+        saw_scenario_set ov = {"envelope", "mode", envelope};
         if (saw_scenario_override(&sc, &ov, 1, &err))
             goto done;
     }
@@ -335,6 +387,10 @@ int saw_sim_cmd_run(int argc, char **argv)
         goto done;
     }
 
+    if (m.envelope_exceeded)
+        fprintf(stderr, "saw-sim run: warning: %s: peak airspeed %.2f m/s is %.3f V_F (V_F %.2f "
+                        "m/s); the flutter margin %.3g is not met\n",
+                spath, m.v_peak_m_s, m.v_over_vf, m.v_flutter_m_s, sc.env_margin);
     if (json)
         summary_json(stdout, &sc, sim, &m, wall, tr.n_rows);
     else

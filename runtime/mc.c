@@ -33,6 +33,10 @@ static const saw_mc_info metric_info[SAW_MC_NMETRIC] = {
     {"clamped_lookups", "1", "aerodynamic lookups clamped to the table (all axes)"},
     {"bad_cell_lookups", "1", "lookups touching a non-converged table node"},
     {"diverged", "1", "1 if |p| exceeded the divergence limit and the run stopped"},
+    {"v_peak_over_v_flutter", "1",
+     "peak airspeed (schedule and gust u) over the flutter speed V_F (0: no flutter; NaN: V_F "
+     "unknown)"},
+    {"envelope_exceeded", "1", "1 if peak airspeed x [envelope] flutter_margin > V_F"},
 };
 
 const char *const saw_mc_stat_names[SAW_MC_NSTAT] = {"mean", "std", "p50", "p90", "p99"};
@@ -176,6 +180,8 @@ static void metrics_row(const saw_sim_metrics *m, double *row)
         (double)(m->clamped[0] + m->clamped[1] + m->clamped[2] + m->clamped[3]);
     row[SAW_MC_BAD_CELLS] = (double)m->bad_cells;
     row[SAW_MC_DIVERGED] = (double)m->diverged;
+    row[SAW_MC_V_OVER_VF] = m->v_over_vf;
+    row[SAW_MC_ENVELOPE] = (double)m->envelope_exceeded;
 }
 
 int saw_mc_run(const saw_scenario *sc, const saw_sim_options *so, const saw_mc_options *o,

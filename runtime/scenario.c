@@ -711,6 +711,12 @@ static int parse_sections(parser *P, saw_scenario *s)
     TRY(get_num(P, "lateral", "Y_beta_per_s", 0.0, R_ANY, &s->Y_beta_per_s));
     TRY(get_num(P, "lateral", "ixz_over_ixx", 0.0, R_ANY, &s->ixz_over_ixx));
 
+    /* [envelope] */
+    static const char *const env_modes[] = {"warn", "strict"};
+    TRY(get_num(P, "envelope", "flutter_margin", 1.15, R_GE1, &s->env_margin));
+    TRY(get_choice(P, "envelope", "mode", env_modes, 2, 0, &s->env_strict));
+    TRY(get_num(P, "envelope", "flutter_speed_m_s", NAN, R_POSINF, &s->env_flutter_m_s));
+
     /* [requirements] */
     TRY(get_num(P, "requirements", "settling_time_s", 2.0, R_GT0, &s->req_settle_s));
     TRY(get_num(P, "requirements", "band", 0.1, R_UNIT, &s->req_band));

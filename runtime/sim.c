@@ -57,6 +57,8 @@ struct saw_sim {
     double v0, dv;
     double *alpha_c, *bte_c, *ble_c;
     double v_rev;
+    double v_flutter;              /* [m/s] V_F of the envelope guard (inf none, NaN unknown) */
+    const char *vf_source;         /* where v_flutter came from */
     double bte_ref, ble_ref;       /* [1/s^2] effectiveness at v_ref */
     int has_turb;
     saw_turb_params tp;
@@ -275,6 +277,49 @@ static int curve_point(saw_sim *s, double V, double *alpha, double *bte, double 
     return SAW_OK;
 }
 
+/* The flutter speed the guard compares the flight with (docs/scenario.md, [envelope]): the
+ * scenario's own value, else the table's attribute, else the caller's (direct solves).
+ * Under mode = strict the speed schedule itself must keep the margin, and V_F must be
+ * known; gusts are checked during the run. */
+static int envelope_setup(saw_sim *s, const saw_sim_options *o, saw_error *err)
+{
+    const saw_scenario *sc = s->sc;
+    s->v_flutter = NAN;
+    s->vf_source = "unknown";
+    double tv = s->mode == SAW_AEROMODE_TABLE && o->table
+                    ? saw_table_attr_num(o->table, "flutter_speed_m_s")
+                    : NAN;
+    if (!isnan(sc->env_flutter_m_s))
+        s->v_flutter = sc->env_flutter_m_s, s->vf_source = "scenario";
+    else if (tv > 0)
+        s->v_flutter = tv, s->vf_source = "table";
+    else if (o->flutter_speed_m_s > 0)
+        s->v_flutter = o->flutter_speed_m_s, s->vf_source = "options";
+    if (!sc->env_strict)
+        return SAW_OK;
+    if (isnan(s->v_flutter))
+        return saw_error_set(err, SAW_E_INVAL,
+                             "%s: [envelope] mode = strict, but no flutter speed is known (the "
+                             "table has no flutter_speed_m_s; give [envelope] flutter_speed_m_s)",
+                             sc->path);
+    double vmin, vmax;
+    saw_scenario_speed_range(sc, &vmin, &vmax);
+    if (vmax * sc->env_margin > s->v_flutter)
+        return saw_error_set(err, SAW_E_INVAL,
+                             "%s: the speed schedule reaches %.2f m/s, more than V_F / margin = "
+                             "%.2f / %.3g = %.2f m/s ([envelope] mode = strict)",
+                             sc->path, vmax, s->v_flutter, sc->env_margin,
+                             s->v_flutter / sc->env_margin);
+    return SAW_OK;
+}
+
+double saw_sim_flutter_speed(const saw_sim *s, const char **source)
+{
+    if (source)
+        *source = s->vf_source;
+    return s->v_flutter;
+}
+
 /* The RK4 step must resolve the model's fastest time constant tau: the actuator lag, the
  * PID's derivative filter and the roll mode 1/|L_p| at the fastest point of the trim
  * curve. RK4 on y' = -y/tau is stable for dt < 2.785 tau; a step beyond 2.5 tau (a margin
@@ -451,6 +496,8 @@ int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options 
         lam_max = fmax(lam_max, lam);
     }
     if ((rc = check_step(s, lam_max, err)))
+        goto fail;
+    if ((rc = envelope_setup(s, o, err)))
         goto fail;
     /* TE reversal speed: first + to - change of the TE effectiveness along the curve */
     s->v_rev = NAN;
@@ -878,6 +925,7 @@ int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersio
             m->max_err_deg_s = edeg;
         if (fabs(x[X_P]) / DEG > m->max_p_deg_s)
             m->max_p_deg_s = fabs(x[X_P]) / DEG;
+        m->v_peak_m_s = fmax(m->v_peak_m_s, t0.Vair);
         for (int i = 0; i < 2; i++) {
             m->max_tef_deg = fmax(m->max_tef_deg, fabs(ax.defl[i]) / DEG);
             m->max_lef_deg = fmax(m->max_lef_deg, fabs(ax.defl[2 + i]) / DEG);
@@ -979,6 +1027,15 @@ int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersio
         }
     long ns = m->steps + 1;
     m->rms_err_deg_s = sqrt(sum_e2 / (double)ns);
+    m->v_flutter_m_s = s->v_flutter;
+    m->v_over_vf = isinf(s->v_flutter) ? 0.0 : m->v_peak_m_s / s->v_flutter;
+    m->envelope_exceeded = m->v_over_vf * sc->env_margin > 1.0;
+    if (rc == SAW_OK && sc->env_strict && m->envelope_exceeded)
+        rc = saw_error_set(err, SAW_E_DOMAIN,
+                           "%s: airspeed %.2f m/s (gusts included) exceeds V_F / margin = %.2f / "
+                           "%.3g = %.2f m/s ([envelope] mode = strict)",
+                           sc->path, m->v_peak_m_s, s->v_flutter, sc->env_margin,
+                           s->v_flutter / sc->env_margin);
     if (s->aero.counts)
         m->lookups = s->aero.counts(s->aero.ctx, m->clamped, &m->bad_cells);
     return rc;

@@ -257,6 +257,10 @@ Test(mc, without_turbulence_or_dispersion_all_runs_are_equal)
     sc.w20_m_s = 0.0;
     saw_mc_result *r = run_mc(&sc, 4, 2, NULL);
     for (int k = 0; k < SAW_MC_NMETRIC; k++) {
+        if (k == SAW_MC_V_OVER_VF) { /* NaN in every run: the table carries no V_F */
+            cr_expect(isnan(r->stat[k][SAW_MC_MEAN]), "V_F unknown: NaN");
+            continue;
+        }
         cr_expect_eq(r->stat[k][SAW_MC_STD], 0.0, "metric %d", k);
         cr_expect_eq(r->worst[k], 0, "metric %d: ties -> first run", k);
     }

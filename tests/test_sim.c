@@ -870,3 +870,110 @@ Test(sim, stop_flag_ends_the_run_with_intr)
     saw_sim_free(sim);
     saw_scenario_free(&sc);
 }
+
+/* ------------------------------------------------------------------ flutter envelope */
+
+/* The paper scenario (40..72 m/s) with [envelope] keys appended. */
+static void envelope_scenario(saw_scenario *sc, const char *keys)
+{
+    FILE *f = fopen("tables/paper.ini", "r");
+    cr_assert(f);
+    static char text[65536];
+    size_t n = fread(text, 1, sizeof text - 1024, f);
+    fclose(f);
+    snprintf(text + n, sizeof text - n, "\n[envelope]\n%s", keys);
+    saw_error err = {0};
+    cr_assert_eq(saw_scenario_parse(sc, text, "env.ini", &err), SAW_OK, "%s", err.msg);
+}
+
+Test(sim, envelope_reports_peak_speed_over_the_flutter_speed)
+{
+    saw_table *t = coarse_table(NULL);
+    saw_scenario sc;
+    envelope_scenario(&sc, "flutter_speed_m_s = 60\n");
+    saw_sim_options o;
+    saw_sim_options_default(&o);
+    o.table = t;
+    saw_sim *sim;
+    saw_error err = {0};
+    cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+    const char *src;
+    cr_expect_eq(saw_sim_flutter_speed(sim, &src), 60.0);
+    cr_expect_str_eq(src, "scenario");
+    saw_sim_metrics m;
+    cr_assert_eq(saw_sim_run(sim, 1, 0, NULL, NULL, &m, &err), SAW_OK, "%s", err.msg);
+    /* the schedule's top speed is 72 m/s; the paper's gusts have no u component */
+    cr_expect_float_eq(m.v_peak_m_s, 72.0, 1e-9, "peak %g", m.v_peak_m_s);
+    cr_expect_float_eq(m.v_over_vf, 72.0 / 60.0, 1e-12);
+    cr_expect_eq(m.envelope_exceeded, 1);
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+    /* 72 x 1.15 = 82.8 <= 83: met; 82 is not */
+    envelope_scenario(&sc, "flutter_speed_m_s = 83\n");
+    cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_sim_run(sim, 1, 0, NULL, NULL, &m, &err), SAW_OK, "%s", err.msg);
+    cr_expect_eq(m.envelope_exceeded, 0);
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+    envelope_scenario(&sc, "flutter_speed_m_s = 82\nmode = strict\n");
+    cr_expect_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_E_INVAL);
+    cr_expect(strstr(err.msg, "env.ini: the speed schedule reaches 72.00 m/s, more than V_F / "
+                              "margin = 82.00 / 1.15 = 71.30 m/s"),
+              "%s", err.msg);
+    saw_scenario_free(&sc);
+    /* no flutter at all: inf passes strict, the ratio is 0 */
+    envelope_scenario(&sc, "flutter_speed_m_s = inf\nmode = strict\nflutter_margin = 1.2\n");
+    cr_assert_eq(saw_sim_create(&sim, &sc, &o, &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_sim_run(sim, 1, 0, NULL, NULL, &m, &err), SAW_OK, "%s", err.msg);
+    cr_expect_eq(m.v_over_vf, 0.0);
+    cr_expect_eq(m.envelope_exceeded, 0);
+    saw_sim_free(sim);
+    saw_scenario_free(&sc);
+    saw_table_free(t);
+}
+
+Test(sim, envelope_keys_validated)
+{
+    static const char *bad[][2] = {{"flutter_margin = 0.9\n", "must be >= 1"},
+                                   {"mode = loose\n", "envelope.mode"},
+                                   {"flutter_speed_m_s = -3\n", "must be > 0"}};
+    for (int i = 0; i < 3; i++) {
+        FILE *f = fopen("tables/paper.ini", "r");
+        static char text[65536];
+        size_t n = fread(text, 1, sizeof text - 1024, f);
+        fclose(f);
+        snprintf(text + n, sizeof text - n, "\n[envelope]\n%s", bad[i][0]);
+        saw_scenario sc;
+        saw_error err = {0};
+        cr_expect_eq(saw_scenario_parse(&sc, text, "env.ini", &err), SAW_E_INVAL, "%s", bad[i][0]);
+        cr_expect(strstr(err.msg, bad[i][1]), "%s: %s", bad[i][0], err.msg);
+    }
+}
+
+/* The program: a warning line on stderr and exit 0, or exit 2 under --envelope strict. */
+Test(sim, envelope_warns_or_refuses_in_saw_sim_run)
+{
+    char scn[256], cmd[2048];
+    static char out[65536];
+    snprintf(scn, sizeof scn, "/tmp/saw_test_env_%d.ini", (int)getpid());
+    snprintf(cmd, sizeof cmd, "cp tables/paper.ini %s && printf '\\n[envelope]\\n"
+             "flutter_speed_m_s = 50\\n' >> %s", scn, scn);
+    cr_assert_eq(system(cmd), 0);
+    const char *t = getenv("SAW_DEFAULT_TABLE") ? getenv("SAW_DEFAULT_TABLE") : "tables/default.h5";
+    snprintf(cmd, sizeof cmd, "%s/saw-sim run --tables %s --scenario %s -o /tmp/saw_env_%d.csv "
+             "--json 2>&1 >/dev/null", bin(), t, scn, (int)getpid());
+    cr_expect_eq(sh(cmd, out, sizeof out), 0);
+    cr_expect(strstr(out, "saw-sim run: warning: ") && strstr(out, "peak airspeed 72.00 m/s is "
+              "1.440 V_F (V_F 50.00 m/s); the flutter margin 1.15 is not met"), "%s", out);
+    snprintf(cmd, sizeof cmd, "%s/saw-sim run --tables %s --scenario %s -o /tmp/saw_env_%d.csv "
+             "--json 2>/dev/null", bin(), t, scn, (int)getpid());
+    cr_expect_eq(sh(cmd, out, sizeof out), 0);
+    cr_expect(strstr(out, "\"v_peak_over_v_flutter\":1.44") && strstr(out, "\"exceeded\":true"),
+              "%s", out);
+    snprintf(cmd, sizeof cmd, "%s/saw-sim run --tables %s --scenario %s --envelope strict "
+             "-o /tmp/saw_env_%d.csv 2>&1", bin(), t, scn, (int)getpid());
+    cr_expect_eq(sh(cmd, out, sizeof out), 2);
+    cr_expect(strstr(out, "([envelope] mode = strict)"), "%s", out);
+    snprintf(cmd, sizeof cmd, "rm -f %s /tmp/saw_env_%d.csv", scn, (int)getpid());
+    (void)system(cmd);
+}

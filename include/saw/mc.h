@@ -52,6 +52,8 @@ enum {
     SAW_MC_CLAMPED,         /* clamped_lookups        [-] off-grid lookups (all axes) */
     SAW_MC_BAD_CELLS,       /* bad_cell_lookups       [-] lookups touching failed nodes */
     SAW_MC_DIVERGED,        /* diverged               [-] 1 if the run diverged */
+    SAW_MC_V_OVER_VF,       /* v_peak_over_v_flutter  [-] peak airspeed / V_F (NaN unknown) */
+    SAW_MC_ENVELOPE,        /* envelope_exceeded      [-] 1 if the flutter margin was not met */
     SAW_MC_NMETRIC
 };
 

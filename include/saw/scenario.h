@@ -177,6 +177,12 @@ typedef struct saw_scenario {
     double Y_beta_per_s;                  /* [1/s] */
     double ixz_over_ixx;                  /* [-] */
 
+    /* [envelope]: the flutter-speed guard (docs/scenario.md) */
+    double env_margin;          /* [-] required V_F / peak airspeed (default 1.15: the 15 %
+                                   flutter margin of MIL-A-8870C and CS-23.629) */
+    int env_strict;             /* 1 (mode = strict): refuse a scenario that needs more */
+    double env_flutter_m_s;     /* [m/s] V_F to use (NaN: the table's; inf: no flutter) */
+
     /* [requirements] */
     double req_settle_s;        /* [s] settling time (default 2) */
     double req_band;            /* [-] band as a fraction of the step (default 0.1) */

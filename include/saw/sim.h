@@ -112,6 +112,9 @@ typedef struct saw_sim_options {
     int aero_mode;              /* SAW_AEROMODE_*, or -1: the scenario's */
     volatile sig_atomic_t *stop; /* if non-NULL, polled every 1024 steps: nonzero ends the
                                     run with SAW_E_INTR (a program's signal flag) */
+    double flutter_speed_m_s;   /* [m/s] the wing's V_F when the provider has no table
+                                   (direct solves); NaN: unknown. The scenario's [envelope]
+                                   flutter_speed_m_s, then the table's attribute, come first */
 } saw_sim_options;
 void saw_sim_options_default(saw_sim_options *o);
 
@@ -189,6 +192,11 @@ typedef struct saw_sim_metrics {
     uint64_t clamped[4];      /* clamped queries per axis (tef, lef, alpha, speed) */
     uint64_t bad_cells;       /* queries touching a non-converged point */
     double v_rev_m_s;         /* [m/s] TE reversal speed along the trim curve (NaN: none) */
+    double v_peak_m_s;        /* [m/s] highest airspeed flown (schedule and gust u) */
+    double v_flutter_m_s;     /* [m/s] the wing's V_F (inf: none below the analysed speeds;
+                                 NaN: unknown) */
+    double v_over_vf;         /* [-] v_peak / V_F (0 without flutter, NaN unknown) */
+    int envelope_exceeded;    /* 1 if v_over_vf * [envelope] flutter_margin > 1 */
     int diverged;             /* 1 if |p| exceeded 10 rad/s (run stopped early) */
     double t_end_s;           /* [s] time reached */
     long steps;
@@ -212,6 +220,9 @@ int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersio
 
 /* Results of create. */
 double saw_sim_te_reversal_speed(const saw_sim *s); /* [m/s] NaN if none in range */
+/* [m/s] the V_F the envelope guard uses (inf: no flutter; NaN: unknown), and where it came
+ * from ("scenario", "table", "options" or "unknown"). */
+double saw_sim_flutter_speed(const saw_sim *s, const char **source);
 int saw_sim_strategy(const saw_sim *s);
 int saw_sim_aero_mode(const saw_sim *s);
 /* Trim alpha [rad] and antisymmetric effectiveness [1/s^2] along the trim curve at V_s. */
