@@ -3,17 +3,21 @@
  * attack (DESIGN.md §5, saw_aero_speeds_find): static divergence (tangent of the
  * linearized problem singular), TE and LE roll reversal (dM/d delta = 0, the same zero as
  * the aircraft's dL/d delta under antisymmetric deflection) and the paper's critical speed
- * (semi-wing lift independent of the TE deflection, Fig. 3), each to 0.01 m/s.
+ * (semi-wing lift independent of the TE deflection, Fig. 3), each to 0.01 m/s; and the linear
+ * flutter speed and frequency about the undeformed wing (docs/flutter.md: p-k, mode count
+ * converged, the config's [flutter] options), which does not depend on the angle.
  */
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "cmd.h"
 #include "saw/aero.h"
 #include "saw/cli.h"
 #include "saw/config.h"
+#include "saw/flutter.h"
 
 #define DEFAULT_CONFIG "tables/default.ini"
 #define NAME "saw-gen speeds"
@@ -29,6 +33,9 @@ static void help(FILE *f)
             "  te_reversal  dM/d(tef) = 0: TE roll reversal (antisymmetric deflection)\n"
             "  le_reversal  dM/d(lef) = 0: LE roll reversal\n"
             "  critical     d(lift)/d(tef) = 0: semi-wing lift independent of the TE (paper Fig. 3)\n"
+            "  flutter      linear flutter about the undeformed wing, independent of A: the p-k\n"
+            "               method with the mode count converged (saw-gen flutter; docs/flutter.md),\n"
+            "               with its frequency [Hz] and the in-vacuo mode of the unstable branch\n"
             "A speed that does not occur below v_max is reported as \"none below V_max\" (null in JSON).\n"
             "\n"
             "options:\n"
@@ -114,12 +121,22 @@ int saw_gen_cmd_speeds(int argc, char **argv)
     saw_aero_model *m = NULL;
     saw_aero_solver *s = NULL;
     saw_aero_speeds sp;
+    saw_flutter *fl = NULL;
+    saw_flutter_result fr;
+    saw_flutter_convergence fc;
+    memset(&fr, 0, sizeof fr);
     int status = 0;
     rc = saw_aero_model_create(&m, w, &err);
     if (!rc)
         rc = saw_aero_solver_create(&s, m, &err);
     if (!rc)
         rc = saw_aero_speeds_find(s, alpha, &sp, &err);
+    if (!rc) {
+        saw_flutter_options fo;
+        saw_flutter_options_default(&fo);
+        fo.v1_m_s = w->v_max_m_s;
+        rc = saw_flutter_wing_converged(w, -1, &fo, SAW_FLUTTER_CONV_TOL, &fl, &fr, &fc, &err);
+    }
     if (rc) {
         status = rc == SAW_E_INVAL || rc == SAW_E_DOMAIN ? 2 : 1;
         goto done;
@@ -130,7 +147,15 @@ int saw_gen_cmd_speeds(int argc, char **argv)
         jnum("divergence_m_s", sp.divergence_m_s, 0);
         jnum("te_reversal_m_s", sp.te_reversal_m_s, 0);
         jnum("le_reversal_m_s", sp.le_reversal_m_s, 0);
-        jnum("critical_m_s", sp.critical_m_s, 1);
+        jnum("critical_m_s", sp.critical_m_s, 0);
+        jnum("flutter_m_s", fr.flutter_m_s, 0);
+        printf("  \"flutter_hz\": ");
+        saw_cli_json_num(stdout, fr.flutter_hz, 6);
+        printf(",\n  \"flutter_mode\": ");
+        if (fr.flutter_branch >= 0)
+            printf("%d\n", fr.flutter_branch + 1);
+        else
+            printf("null\n");
         printf("}\n");
     } else {
         printf("%s: alpha %g deg, searched 5 .. %g m/s\n", cfg, alpha, w->v_max_m_s);
@@ -138,6 +163,12 @@ int saw_gen_cmd_speeds(int argc, char **argv)
         show("te_reversal", sp.te_reversal_m_s, w->v_max_m_s);
         show("le_reversal", sp.le_reversal_m_s, w->v_max_m_s);
         show("critical", sp.critical_m_s, w->v_max_m_s);
+        if (fr.flutter_branch >= 0)
+            printf("%-13s %9.2f m/s  %.3f Hz, branch of mode %d (%.4g Hz); p-k, %d modes\n", "flutter",
+                   fr.flutter_m_s, fr.flutter_hz, fr.flutter_branch + 1,
+                   saw_flutter_natural_hz(fl)[fr.flutter_branch], saw_flutter_n(fl));
+        else
+            printf("%-13s none below V_max (%g m/s)\n", "flutter", w->v_max_m_s);
     }
     if (fflush(stdout) != 0) {
         saw_error_set(&err, SAW_E_IO, "stdout: write failed");
@@ -146,6 +177,8 @@ int saw_gen_cmd_speeds(int argc, char **argv)
 done:
     if (status)
         fprintf(stderr, NAME ": %s\n", err.msg);
+    saw_flutter_result_free(&fr);
+    saw_flutter_free(fl);
     saw_aero_solver_free(s);
     saw_aero_model_free(m);
     saw_config_free(w);

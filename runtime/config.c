@@ -46,6 +46,7 @@ enum key_id {
     M_RHO, M_ALT,
     V_METHOD, V_TOL, V_MAXIT, V_PANELS, V_CLMAX, V_VMAX,
     G_TEF, G_LEF, G_ALPHA, G_SPEED,
+    F_AERO, F_TERMS,
     NKEYS
 };
 
@@ -96,12 +97,14 @@ static const struct keydef {
     [G_LEF] = {"grid", "lef_deg", 0},
     [G_ALPHA] = {"grid", "alpha_deg", 0},
     [G_SPEED] = {"grid", "speed_m_s", 0},
+    [F_AERO] = {"flutter", "section_aero", 0},
+    [F_TERMS] = {"flutter", "sweep_terms", 0},
 };
 
 static const char *const SECTIONS[] = {"planform", "structure", "controls", "aircraft",
-                                       "atmosphere", "solver", "grid"};
+                                       "atmosphere", "solver", "grid", "flutter"};
 #define NSECTIONS ((int)(sizeof SECTIONS / sizeof SECTIONS[0]))
-#define SECTION_LIST "planform, structure, controls, aircraft, atmosphere, solver, grid"
+#define SECTION_LIST "planform, structure, controls, aircraft, atmosphere, solver, grid, flutter"
 
 /* Defaults of the optional keys (docs/config.md lists them with the required ones). */
 #define DEF_N_SECTIONS 15
@@ -782,6 +785,24 @@ static int fill(pstate *P, const char *dir, saw_wing *w)
                  "the LE deflection limits"));
     TRY(get_axis(P, G_ALPHA, DEF_ALPHA, &w->alpha_deg, -30, 30, 0, "the allowed range"));
     TRY(get_axis(P, G_SPEED, DEF_SPEED, &w->speed_m_s, 0, INFINITY, 0, "the allowed range"));
+
+    /* [flutter] */
+    w->flutter_section_aero = SAW_FLUTTER_AERO_PANEL;
+    if (given(P, F_AERO)) {
+        const char *v = P->r[F_AERO].val;
+        if (strcmp(v, "panel") == 0)
+            w->flutter_section_aero = SAW_FLUTTER_AERO_PANEL;
+        else if (strcmp(v, "thin_airfoil") == 0)
+            w->flutter_section_aero = SAW_FLUTTER_AERO_THIN;
+        else
+            return fail(P, F_AERO, "must be panel or thin_airfoil, got '%s'", v);
+    }
+    w->flutter_sweep_terms = SAW_FLUTTER_SWEEP_ALL;
+    if (given(P, F_TERMS)) {
+        saw_error e;
+        if (saw_config_parse_sweep_terms(P->r[F_TERMS].val, &w->flutter_sweep_terms, &e))
+            return fail(P, F_TERMS, "%s", e.msg);
+    }
 #undef TRY
     return SAW_OK;
 }
@@ -1120,6 +1141,46 @@ int saw_config_parse_axis(saw_axis *ax, const char *spec, const char *name, saw_
         }
     }
     *ax = a;
+    return SAW_OK;
+}
+
+int saw_config_parse_sweep_terms(const char *spec, int *terms, saw_error *err)
+{
+    static const char *const name[3] = {"washout", "twist", "pressure"};
+    static const int bit[3] = {SAW_FLUTTER_SWEEP_WASHOUT, SAW_FLUTTER_SWEEP_TWIST,
+                               SAW_FLUTTER_SWEEP_PRESSURE};
+    char tok[80];
+    size_t len = strlen(spec);
+    if (strcmp(clip(spec, len, tok, sizeof tok), "all") == 0) {
+        *terms = SAW_FLUTTER_SWEEP_ALL;
+        return SAW_OK;
+    }
+    if (strcmp(tok, "none") == 0) {
+        *terms = 0;
+        return SAW_OK;
+    }
+    int t = 0;
+    const char *s = spec;
+    for (;;) {
+        const char *comma = strchr(s, ',');
+        size_t l = comma ? (size_t)(comma - s) : strlen(s);
+        clip(s, l, tok, sizeof tok);
+        int k = 0;
+        while (k < 3 && strcmp(tok, name[k]) != 0)
+            k++;
+        if (k == 3)
+            return saw_error_set(err, SAW_E_INVAL,
+                                 "expected all, none or a comma list of washout, twist, pressure; "
+                                 "got '%s'",
+                                 tok);
+        if (t & bit[k])
+            return saw_error_set(err, SAW_E_INVAL, "'%s' listed twice", tok);
+        t |= bit[k];
+        if (!comma)
+            break;
+        s = comma + 1;
+    }
+    *terms = t;
     return SAW_OK;
 }
 

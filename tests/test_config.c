@@ -548,7 +548,7 @@ Test(config_bad, unknown_section)
     char want[256];
     snprintf(want, sizeof want,
              "t.ini:%d: [aero]: unknown section (known: planform, structure, controls, "
-             "aircraft, atmosphere, solver, grid)",
+             "aircraft, atmosphere, solver, grid, flutter)",
              line_of(t, "[aero]"));
     refuse(t, want);
     free(t);
@@ -560,7 +560,7 @@ Test(config_bad, unknown_empty_section)
     char want[256];
     snprintf(want, sizeof want,
              "t.ini:%d: [gird]: unknown section (known: planform, structure, controls, "
-             "aircraft, atmosphere, solver, grid)",
+             "aircraft, atmosphere, solver, grid, flutter)",
              line_of(t, "[gird]"));
     refuse(t, want);
     free(t);

@@ -21,6 +21,16 @@
 
 enum { SAW_SHAPE_SMOOTH = 0, SAW_SHAPE_HINGED = 1 };
 enum { SAW_METHOD_NEWTON = 0, SAW_METHOD_FIXED_POINT = 1 };
+/* [flutter] section_aero: the sections' lift slope and aerodynamic centre */
+enum { SAW_FLUTTER_AERO_PANEL = 0, SAW_FLUTTER_AERO_THIN = 1 };
+/* [flutter] sweep_terms: groups of the spanwise convection V sin(sweep) d/ds of modified
+ * strip theory (docs/flutter.md §2.2), a bitmask */
+enum {
+    SAW_FLUTTER_SWEEP_WASHOUT = 1,  /* of the bending slope in the downwash (-w' tan L) */
+    SAW_FLUTTER_SWEEP_TWIST = 2,    /* of the twist in the downwash */
+    SAW_FLUTTER_SWEEP_PRESSURE = 4, /* in the unsteady (apparent-mass) pressure */
+    SAW_FLUTTER_SWEEP_ALL = 7
+};
 
 /* One table axis: strictly increasing breakpoints. */
 typedef struct saw_axis {
@@ -85,6 +95,10 @@ typedef struct saw_wing {
     /* [grid]: table axes (defaults TE -10:1:10, LE -10:2:10, alpha -4:1:10, V 20:2:100) */
     saw_axis tef_deg, lef_deg, alpha_deg, speed_m_s;
 
+    /* [flutter] (docs/flutter.md); not in the canonical text: they change no table */
+    int flutter_section_aero; /* SAW_FLUTTER_AERO_PANEL (default) or SAW_FLUTTER_AERO_THIN */
+    int flutter_sweep_terms;  /* SAW_FLUTTER_SWEEP_* bitmask (default SAW_FLUTTER_SWEEP_ALL) */
+
     char *text;         /* the config file's full text (owned; freed by saw_config_free) */
 } saw_wing;
 
@@ -111,6 +125,10 @@ int saw_config_hash(const saw_wing *w, char hex[65], saw_error *err);
 /* Parse one axis: "start:step:stop" (inclusive stop, tolerant to round-off) or a list
  * "a, b, c" strictly increasing. name is used in messages. */
 int saw_config_parse_axis(saw_axis *ax, const char *spec, const char *name, saw_error *err);
+
+/* [flutter] sweep_terms: "all", "none" or a comma list of washout, twist, pressure (each at
+ * most once) into a SAW_FLUTTER_SWEEP_* bitmask; err without a file prefix. */
+int saw_config_parse_sweep_terms(const char *spec, int *terms, saw_error *err);
 
 /* Geometry helpers derived from the planform. */
 double saw_config_ea_length(const saw_wing *w);            /* [m] semi_span / cos(sweep) */
