@@ -52,7 +52,9 @@ static void help(FILE *f)
         "  --sweep-terms L   all, none or a comma list of washout, twist, pressure: the groups of\n"
         "                    the spanwise convection V sin(sweep) d/ds  [default: the config's]\n"
         "  -o, --output F    V-g data as CSV, one row per branch and point, written atomically:\n"
-        "                    method, branch, mode_hz, speed_m_s, freq_hz, g, zeta, k, ok\n"
+        "                    method, branch, mode_hz [Hz], speed_m_s, freq_hz, g, zeta, sigma_1_s\n"
+        "                    (p-k Re s [1/s]), k (omega b_ref / (V cos(sweep)), b_ref the mean\n"
+        "                    normal semichord), ok (0: no converged root; values nan)\n"
         "  --json            machine-readable summary on stdout     [default: text]\n"
         "  --help            this text\n"
         "\n"
@@ -127,7 +129,7 @@ static int write_csv(const char *path, const char *cfg, const saw_flutter *f,
             "# flutter_m_s = %.10g\n# flutter_hz = %.10g\n# flutter_branch = %d\n# divergence_m_s "
             "= %.10g\n",
             r->flutter_m_s, r->flutter_hz, r->flutter_branch + 1, vd);
-    fprintf(o.fp, "method,branch,mode_hz,speed_m_s,freq_hz,g,zeta,k,ok\n");
+    fprintf(o.fp, "method,branch,mode_hz,speed_m_s,freq_hz,g,zeta,sigma_1_s,k,ok\n");
     for (int b = 0; b < r->n_branch; b++)
         for (int i = 0; i < r->n_pts; i++) {
             const size_t q = (size_t)b * r->n_pts + i;
@@ -136,6 +138,7 @@ static int write_csv(const char *path, const char *cfg, const saw_flutter *f,
             csv_num(o.fp, r->f_hz[q]);
             csv_num(o.fp, r->g[q]);
             csv_num(o.fp, r->zeta[q]);
+            csv_num(o.fp, r->sigma[q]);
             csv_num(o.fp, r->k[q]);
             fprintf(o.fp, ",%d\n", r->ok[q]);
         }

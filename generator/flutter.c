@@ -766,6 +766,31 @@ static void circ_sums(const saw_flutter *f, ws *w, double kr)
     }
 }
 
+void saw_flutter_aero_matrix(const saw_flutter *f, double om, double V, double *Hr, double *Hi)
+{
+    assert(f && Hr && Hi && om >= 0 && V > 0);
+    const int n = f->n;
+    /* H = -om^2 M2 + i om V C1 + V^2 K2 + V^2 A0 + i om V A1 (§3); a direct sum, for tests
+     * and tools (the solvers use circ_sums with their workspaces) */
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++) {
+            const size_t q = ix(i, j, n);
+            double a0r = 0, a0i = 0, a1r = 0, a1i = 0;
+            for (int p = 0; p < f->np; p++) {
+                double F, G;
+                saw_flutter_theodorsen(om * f->b[p] / (V * f->cosL), &F, &G);
+                const double t = f->Fc[(size_t)p * n + i], qb = f->Qb[(size_t)p * n + j];
+                const double qa = f->Qa[(size_t)p * n + j];
+                a0r += F * t * qb;
+                a0i += G * t * qb;
+                a1r += F * t * qa;
+                a1i += G * t * qa;
+            }
+            Hr[q] = -om * om * f->M2[q] + V * V * (f->K2[q] + a0r) - om * V * a1i;
+            Hi[q] = om * V * (f->C1[q] + a1r) + V * V * a0i;
+        }
+}
+
 /* ---------------------------------------------------------------- p-k */
 
 /* The p-k matrices frozen at omega_c (§4.1): with G(omega_c) = V^2 (K2 + A0) +
@@ -866,30 +891,48 @@ static double corr(const double complex *a, const double complex *b, int n)
     return cabs(s);
 }
 
-/* The p-k root at speed V near the guess (s0, v) (§4.1): Newton on the eigenpair of the
- * problem frozen at omega_c, omega_c <- Im s after every step, until the step in s and the
- * change of omega_c are both below tol (relative, with a floor of 1e-6 of the lowest natural
- * frequency). v (unit, in/out) is the branch's shape: a result whose shape correlates less
- * than 0.9 with the guess, or no convergence, means Newton left the branch; then the root
- * nearest s0 among all roots of the frozen problem (dgeev) is iterated instead and its shape
- * found by inverse iteration. Returns 1 converged, 0 not; *s the root. */
-#define PK_SHAPE_CORR 0.9
-static int pk_root(const saw_flutter *f, ws *w, const saw_flutter_options *o, double V,
-                   double complex s0, double complex *v, double complex *s, long *iters)
+/* The shape of the root s of the frozen problem (after pk_matrices): two steps of inverse
+ * iteration T(s)^-1 from the guess u (T(s) is singular to round-off, so one solve already
+ * points along its null vector). Result, unit, in x. */
+static void shape_of(const saw_flutter *f, ws *w, double complex s, const double complex *u,
+                     double complex *x)
+{
+    const int n = f->n, n1 = n + 1;
+    memcpy(x, u, (size_t)n * sizeof *x);
+    for (int step = 0; step < 2; step++) {
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++) {
+                const size_t q = ix(i, j, n);
+                w->J[ix(i, j, n1)] = s * s * f->Mt[q] + s * w->X[q + (size_t)n * n] + w->X[q];
+            }
+        memcpy(w->rhs, x, (size_t)n * sizeof *x);
+        if (LAPACKE_zgesv_work(LAPACK_COL_MAJOR, n, 1, w->J, n1, w->ipiv, w->rhs, n) == 0)
+            memcpy(x, w->rhs, (size_t)n * sizeof *x);
+        normalise(x, n);
+    }
+}
+
+/* Newton from (s0, v): the eigenpair of the problem frozen at omega_c, omega_c <- Im s after
+ * every step, until the step in s and the change of omega_c are below tol (relative, with a
+ * floor). Accepted only if the root stays near the guess and keeps the branch's shape. */
+#define PK_SHAPE_CORR 0.9  /* [-] least |v_old^H v_new| of a branch from one speed to the next */
+#define PK_JUMP       0.25 /* [-] largest |s - s0| / |s0| of a Newton continuation step */
+static int pk_newton(const saw_flutter *f, ws *w, const saw_flutter_options *o, double V,
+                     double complex s0, double complex *v, double complex *s, long *iters)
 {
     const int n = f->n;
     const double floor_w = 1e-6 * 2 * M_PI * f->nat_hz[0];
     double complex *u = w->u, *x = w->x;
     memcpy(u, v, (size_t)n * sizeof *u);
     memcpy(x, v, (size_t)n * sizeof *x);
-    double complex z = cimag(s0) < 0 ? conj(s0) : s0;
+    double complex z = s0;
     double wc = cimag(z);
     for (int it = 0; it < o->max_iter; it++) {
         (*iters)++;
         pk_matrices(f, w, V, wc);
         const double ds = newton_step(f, w, &z, x, u);
         if (!isfinite(ds) || !isfinite(creal(z)) || !isfinite(cimag(z)))
-            break;
+            return 0;
         if (cimag(z) < 0) { /* the conjugate root of the real frozen problem */
             z = conj(z);
             for (int i = 0; i < n; i++)
@@ -898,20 +941,27 @@ static int pk_root(const saw_flutter *f, ws *w, const saw_flutter_options *o, do
         const double wn = cimag(z);
         if (ds <= o->tol * fmax(cabs(z), floor_w) && fabs(wn - wc) <= o->tol * fmax(wc, floor_w)) {
             normalise(x, n);
-            if (corr(u, x, n) >= PK_SHAPE_CORR) {
-                memcpy(v, x, (size_t)n * sizeof *v);
-                *s = z;
-                return 1;
-            }
-            break;
+            if (corr(u, x, n) < PK_SHAPE_CORR || cabs(z - s0) > PK_JUMP * cabs(s0))
+                return 0;
+            memcpy(v, x, (size_t)n * sizeof *v);
+            *s = z;
+            return 1;
         }
         wc = wn;
     }
-    /* Fallback: the root nearest the guess among all 2n, iterated on omega_c. */
-    double complex target = cimag(s0) < 0 ? conj(s0) : s0;
-    wc = cimag(target);
-    int conv = 0;
-    for (int it = 0; it < o->max_iter && !conv; it++) {
+    return 0;
+}
+
+/* The root nearest s0 among all 2n of the frozen problem, iterated on omega_c (the classical
+ * p-k iteration, Hassig 1971); its shape by inverse iteration from v. */
+static int pk_nearest(const saw_flutter *f, ws *w, const saw_flutter_options *o, double V,
+                      double complex s0, double complex *v, double complex *s, long *iters)
+{
+    const int n = f->n;
+    const double floor_w = 1e-6 * 2 * M_PI * f->nat_hz[0];
+    double complex target = s0;
+    double wc = cimag(target);
+    for (int it = 0; it < o->max_iter; it++) {
         (*iters)++;
         pk_matrices(f, w, V, wc);
         if (pk_all_roots(f, w))
@@ -928,31 +978,63 @@ static int pk_root(const saw_flutter *f, ws *w, const saw_flutter_options *o, do
         if (best < 0)
             return 0;
         target = w->wr[best] + I * w->wi[best];
-        conv = fabs(w->wi[best] - wc) <= o->tol * fmax(wc, floor_w);
+        const int conv = fabs(w->wi[best] - wc) <= o->tol * fmax(wc, floor_w);
         wc = w->wi[best];
+        if (conv) {
+            pk_matrices(f, w, V, wc);
+            shape_of(f, w, target, v, w->x);
+            memcpy(v, w->x, (size_t)n * sizeof *v);
+            *s = target;
+            return 1;
+        }
     }
-    *s = target;
-    if (!conv)
+    return 0;
+}
+
+/* A branch on the real axis (an overdamped, or diverging, root): the real roots of the
+ * quasi-steady problem at omega_c = 0 are self-consistent p-k roots (Im s = 0 = omega_c);
+ * take the one nearest s0 if it is within PK_JUMP of it. */
+static int pk_real(const saw_flutter *f, ws *w, double V, double complex s0, double complex *v,
+                   double complex *s, long *iters)
+{
+    const int n = f->n;
+    (*iters)++;
+    pk_matrices(f, w, V, 0.0);
+    if (pk_all_roots(f, w))
         return 0;
-    /* its shape: two steps of inverse iteration T(s)^-1 from the guess' shape (T(s) is
-     * singular to round-off, so one solve already points along the null vector) */
-    pk_matrices(f, w, V, wc);
-    const int n1 = n + 1;
-    for (int step = 0; step < 2; step++) {
-        for (int j = 0; j < n; j++)
-            for (int i = 0; i < n; i++) {
-                const size_t q = ix(i, j, n);
-                w->J[ix(i, j, n1)] =
-                    target * target * f->Mt[q] + target * w->X[q + (size_t)n * n] + w->X[q];
-            }
-        memcpy(w->rhs, step ? x : u, (size_t)n * sizeof *x);
-        lapack_int info = LAPACKE_zgesv_work(LAPACK_COL_MAJOR, n, 1, w->J, n1, w->ipiv, w->rhs, n);
-        if (info == 0)
-            memcpy(x, w->rhs, (size_t)n * sizeof *x);
-        normalise(x, n);
+    int best = -1;
+    double dbest = INFINITY;
+    for (int r = 0; r < 2 * n; r++) {
+        const double d = fabs(w->wr[r] - creal(s0));
+        if (w->wi[r] == 0 && d < dbest) {
+            dbest = d;
+            best = r;
+        }
     }
-    memcpy(v, x, (size_t)n * sizeof *v);
+    if (best < 0 || dbest > PK_JUMP * cabs(s0) + 1e-3 * 2 * M_PI * f->nat_hz[0])
+        return 0;
+    *s = w->wr[best];
+    shape_of(f, w, *s, v, w->x);
+    memcpy(v, w->x, (size_t)n * sizeof *v);
     return 1;
+}
+
+/* The p-k root at speed V continuing the branch from the guess (s0, v) (§4.1): a branch on
+ * the real axis continues on the real roots at k = 0; otherwise Newton on the eigenpair, and
+ * when Newton fails or leaves the branch (shape or root jumps), the classical iteration on
+ * the nearest of all roots. v (unit, in/out) is the branch's shape. Returns 1 converged, 0
+ * not (a heavily damped root near the real axis may have no p-k fixed point: Im C(k)/k grows
+ * like ln k as k -> 0). */
+static int pk_root(const saw_flutter *f, ws *w, const saw_flutter_options *o, double V,
+                   double complex s0, double complex *v, double complex *s, long *iters)
+{
+    if (cimag(s0) < 0)
+        s0 = conj(s0);
+    if (cimag(s0) == 0 && pk_real(f, w, V, s0, v, s, iters))
+        return 1;
+    if (pk_newton(f, w, o, V, s0, v, s, iters))
+        return 1;
+    return pk_nearest(f, w, o, V, s0, v, s, iters);
 }
 
 /* Damping and frequency of a root s = sigma + i omega (p = s b/U): g = 2 gamma = 2 sigma/omega
@@ -1036,8 +1118,13 @@ static void pk_branch(const saw_flutter *f, ws *w, const saw_flutter_options *o,
     for (int i = 0; i < m; i++) {
         const size_t q = (size_t)br * m + i;
         const double V = r->V_m_s[q];
-        /* linear extrapolation along the branch once two points exist */
-        const double complex guess = have >= 2 ? 2 * prev1 - prev2 : prev1;
+        /* linear extrapolation along the branch once two points exist; a branch on the real
+         * axis stays there, and one above it is not pushed below */
+        double complex guess = prev1;
+        if (have >= 2) {
+            const double complex e = 2 * prev1 - prev2;
+            guess = cimag(prev1) == 0 ? creal(e) : cimag(e) > 0 ? e : prev1;
+        }
         memcpy(vprev, v, (size_t)n * sizeof *v);
         double complex s = guess;
         const int ok = pk_root(f, w, o, V, guess, v, &s, iters);
@@ -1047,6 +1134,7 @@ static void pk_branch(const saw_flutter *f, ws *w, const saw_flutter_options *o,
         r->f_hz[q] = ok ? cimag(s) / (2 * M_PI) : NAN;
         r->g[q] = ok ? g : NAN;
         r->zeta[q] = ok ? z : NAN;
+        r->sigma[q] = ok ? creal(s) : NAN;
         r->k[q] = ok ? cimag(s) * f->b_ref / (V * f->cosL) : NAN;
         if (!ok) {
             memcpy(v, vprev, (size_t)n * sizeof *v);
@@ -1276,7 +1364,7 @@ static int k_method(const saw_flutter *f, const saw_flutter_options *o, saw_flut
             r->V_m_s[q] = ok ? V : NAN;
             r->f_hz[q] = ok ? om / (2 * M_PI) : NAN;
             r->g[q] = ok ? g : NAN;
-            r->zeta[q] = NAN;
+            r->zeta[q] = r->sigma[q] = NAN;
         }
     /* flutter: every crossing of g_s from below inside the speed range, the lowest speed */
     best->V = best->hz = best->k = NAN;
@@ -1318,7 +1406,7 @@ void saw_flutter_options_default(saw_flutter_options *o)
     o->v1_m_s = 150.0;
     o->g_struct = 0.0;
     o->tol = 1e-9;
-    o->max_iter = 100;
+    o->max_iter = 40;
     o->n_k = 400;
 }
 
@@ -1330,9 +1418,10 @@ void saw_flutter_result_free(saw_flutter_result *r)
     free(r->f_hz);
     free(r->g);
     free(r->zeta);
+    free(r->sigma);
     free(r->k);
     free(r->ok);
-    r->V_m_s = r->f_hz = r->g = r->zeta = r->k = NULL;
+    r->V_m_s = r->f_hz = r->g = r->zeta = r->sigma = r->k = NULL;
     r->ok = NULL;
 }
 
@@ -1383,6 +1472,7 @@ int saw_flutter_solve(const saw_flutter *f, const saw_flutter_options *o, saw_fl
     r->f_hz = malloc(tot * sizeof(double));
     r->g = malloc(tot * sizeof(double));
     r->zeta = malloc(tot * sizeof(double));
+    r->sigma = malloc(tot * sizeof(double));
     r->k = malloc(tot * sizeof(double));
     r->ok = calloc(tot, 1);
 #ifdef _OPENMP
@@ -1393,7 +1483,8 @@ int saw_flutter_solve(const saw_flutter *f, const saw_flutter_options *o, saw_fl
     ws *wss = calloc((size_t)nth, sizeof *wss);
     crossing *cx = malloc((size_t)n * sizeof *cx);
     long *its = calloc((size_t)n, sizeof *its);
-    int bad = !r->V_m_s || !r->f_hz || !r->g || !r->zeta || !r->k || !r->ok || !wss || !cx || !its;
+    int bad = !r->V_m_s || !r->f_hz || !r->g || !r->zeta || !r->sigma || !r->k || !r->ok || !wss ||
+              !cx || !its;
     for (int t = 0; !bad && t < nth; t++)
         bad = ws_init(&wss[t], f) != SAW_OK;
     if (bad) {

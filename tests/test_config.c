@@ -953,3 +953,80 @@ Test(config_bad, missing_file)
                      "tests/data/config/does-not-exist.ini: cannot open: No such file or "
                      "directory");
 }
+
+/* ---- [flutter] (docs/flutter.md) ----------------------------------------------------- */
+
+Test(config_flutter, defaults_panel_sections_and_all_sweep_terms)
+{
+    accept(BASE);
+    cr_assert_eq(W.flutter_section_aero, SAW_FLUTTER_AERO_PANEL);
+    cr_assert_eq(W.flutter_sweep_terms, SAW_FLUTTER_SWEEP_ALL);
+    saw_config_free(&W);
+}
+
+Test(config_flutter, keys_parsed)
+{
+    static const struct {
+        const char *text;
+        int aero, terms;
+    } cases[] = {
+        {"[flutter]\nsection_aero = thin_airfoil\n", SAW_FLUTTER_AERO_THIN, SAW_FLUTTER_SWEEP_ALL},
+        {"[flutter]\nsection_aero = panel\nsweep_terms = none\n", SAW_FLUTTER_AERO_PANEL, 0},
+        {"[flutter]\nsweep_terms = washout\n", SAW_FLUTTER_AERO_PANEL, SAW_FLUTTER_SWEEP_WASHOUT},
+        {"[flutter]\nsweep_terms = pressure , washout\n", SAW_FLUTTER_AERO_PANEL,
+         SAW_FLUTTER_SWEEP_WASHOUT | SAW_FLUTTER_SWEEP_PRESSURE},
+        {"[flutter]\nsweep_terms = washout, twist, pressure\n", SAW_FLUTTER_AERO_PANEL, SAW_FLUTTER_SWEEP_ALL},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char *t = plus(BASE, cases[i].text);
+        accept(t);
+        cr_assert_eq(W.flutter_section_aero, cases[i].aero, "%s", cases[i].text);
+        cr_assert_eq(W.flutter_sweep_terms, cases[i].terms, "%s", cases[i].text);
+        saw_config_free(&W);
+        free(t);
+    }
+}
+
+Test(config_flutter, bad_values_refused_with_line_and_what_is_legal)
+{
+    static const char *const cases[][2] = {
+        {"[flutter]\nsection_aero = 2pi\n", "section_aero: must be panel or thin_airfoil, got '2pi'"},
+        {"[flutter]\nsweep_terms = washout, bend\n",
+         "sweep_terms: expected all, none or a comma list of washout, twist, pressure; got 'bend'"},
+        {"[flutter]\nsweep_terms = twist,twist\n", "sweep_terms: 'twist' listed twice"},
+        {"[flutter]\nmodes = 4\n", NULL},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char *t = plus(BASE, cases[i][0]);
+        char want[512];
+        const char *key = strchr(cases[i][0], '\n') + 1;
+        if (cases[i][1])
+            snprintf(want, sizeof want, "t.ini:%d: %s", line_of(t, key), cases[i][1]);
+        else
+            snprintf(want, sizeof want,
+                     "t.ini:%d: modes: unknown key in [flutter] (known: section_aero, sweep_terms)",
+                     line_of(t, key));
+        refuse(t, want);
+        free(t);
+    }
+}
+
+/* The [flutter] options change no table, so they stay out of the canonical text (a table is
+ * not stale because of them); docs/config.md. */
+Test(config_flutter, not_part_of_the_canonical_hash)
+{
+    char h0[65], h1[65];
+    saw_error e;
+    accept(BASE);
+    saw_config_hash(&W, h0, &e);
+    saw_config_free(&W);
+    char *t = plus(BASE, "[flutter]\nsection_aero = thin_airfoil\nsweep_terms = none\n");
+    accept(t);
+    saw_config_hash(&W, h1, &e);
+    char *c = saw_config_canonical(&W);
+    cr_assert_null(strstr(c, "flutter"));
+    free(c);
+    saw_config_free(&W);
+    free(t);
+    cr_assert_str_eq(h0, h1);
+}

@@ -89,6 +89,13 @@ double saw_flutter_cl_alpha(const saw_flutter *f); /* [1/rad] at the root strip 
 double saw_flutter_ac_xc(const saw_flutter *f);    /* [-] aerodynamic centre, chord fraction */
 int saw_flutter_ndof(const saw_flutter *f);        /* structural dofs before reduction (wing) */
 
+/* The generalized aerodynamic force of harmonic motion q e^(i omega t) at flight speed V:
+ * H = H_re + i H_im (n x n, column-major), the force on coordinate i per unit amplitude of
+ * coordinate j, including the apparent mass (-omega^2 M2) and C(k) at each strip's local
+ * reduced frequency omega b_p / (V cos sweep). omega >= 0, V > 0. */
+void saw_flutter_aero_matrix(const saw_flutter *f, double omega_rad_s, double V_m_s, double *H_re,
+                             double *H_im);
+
 enum { SAW_FLUTTER_PK = 0, SAW_FLUTTER_K = 1 };
 
 typedef struct saw_flutter_options {
@@ -98,7 +105,7 @@ typedef struct saw_flutter_options {
     double v1_m_s;   /* [m/s] last speed (default 150) */
     double g_struct; /* [-] structural damping: flutter where a branch's g crosses it (0) */
     double tol;      /* [-] p-k: relative frequency tolerance of each root (1e-9) */
-    int max_iter;    /* p-k iterations per root (100) */
+    int max_iter;    /* p-k iterations per root and stage (40) */
     int n_k;         /* k-method: reduced frequencies, log-spaced (400) */
 } saw_flutter_options;
 
@@ -115,6 +122,7 @@ typedef struct saw_flutter_result {
     double *f_hz;      /* [Hz] frequency Im p / 2 pi (k-method: 1/(2 pi sqrt(Re lambda))) */
     double *g;         /* [-] damping, > 0 unstable; +-inf for a real p-k root */
     double *zeta;      /* [-] p-k damping ratio -Re p/|p| (k-method: NaN) */
+    double *sigma;     /* [1/s] p-k: Re s, growth (> 0) or decay rate (k-method: NaN) */
     double *k;         /* [-] reduced frequency omega b_ref / (V cos sweep) */
     unsigned char *ok; /* 1 converged and valid, 0 not (values NaN) */
     long iterations;   /* p-k: root iterations in all (work measure) */
