@@ -1019,6 +1019,32 @@ static int pk_real(const saw_flutter *f, ws *w, double V, double complex s0, dou
     return 1;
 }
 
+/* A branch that has just reached the real axis: its complex pair has split into two real
+ * roots, the one found (s) and its nearest real neighbour. Continue on the less stable of the
+ * two -- the root that can cross zero (static divergence); the other one decays. */
+static void pk_split(const saw_flutter *f, ws *w, double V, double complex *v, double complex *s, long *iters)
+{
+    const int n = f->n;
+    (*iters)++;
+    pk_matrices(f, w, V, 0.0);
+    if (pk_all_roots(f, w))
+        return;
+    int other = -1;
+    double d = INFINITY;
+    for (int r = 0; r < 2 * n; r++) {
+        const double dr = fabs(w->wr[r] - creal(*s));
+        if (w->wi[r] == 0 && dr > 0 && dr < d) {
+            d = dr;
+            other = r;
+        }
+    }
+    if (other < 0 || !(w->wr[other] > creal(*s)))
+        return;
+    *s = w->wr[other];
+    shape_of(f, w, *s, v, w->x);
+    memcpy(v, w->x, (size_t)n * sizeof *v);
+}
+
 /* The p-k root at speed V continuing the branch from the guess (s0, v) (§4.1): a branch on
  * the real axis continues on the real roots at k = 0; otherwise Newton on the eigenpair, and
  * when Newton fails or leaves the branch (shape or root jumps), the classical iteration on
@@ -1141,6 +1167,15 @@ static void pk_branch(const saw_flutter *f, ws *w, const saw_flutter_options *o,
             have = 0;
             continue;
         }
+        if (cimag(s) == 0 && cimag(prev1) > 0) {
+            pk_split(f, w, V, v, &s, iters);
+            root_props(s, &g, &z);
+            r->f_hz[q] = 0;
+            r->g[q] = g;
+            r->zeta[q] = z;
+            r->k[q] = 0;
+        }
+        r->sigma[q] = creal(s);
         if (i > 0 && r->ok[q - 1] && isnan(cx->V) && r->f_hz[q] > 0 && r->f_hz[q - 1] > 0 &&
             r->g[q - 1] < o->g_struct && r->g[q] >= o->g_struct)
             *cx = pk_refine(f, w, o, r->V_m_s[q - 1], prev1, V, s, vprev, iters);
