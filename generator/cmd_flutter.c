@@ -38,7 +38,7 @@ static void help(FILE *f)
         "frequency, refined on the branch; the branch is named by the in-vacuo mode it starts\n"
         "from. g > 0 is unstable (V-g: structural damping needed for harmonic motion; p-k:\n"
         "g = 2 gamma, p = omega (gamma + i)); zeta = -Re p/|p| > 0 is stable. Divergence: the\n"
-        "frequency -> 0 limit (K q = V^2 A0 q), any speed.\n"
+        "frequency -> 0 limit (K q = V^2 A0 q), reported when below B.\n"
         "\n"
         "options:\n"
         "  --config F        wing configuration (INI)               [default " DEFAULT_CONFIG "]\n"
@@ -249,7 +249,7 @@ static void print_text(const char *cfg, const saw_wing *w, const saw_flutter *f,
     if (isfinite(vd))
         printf("divergence   %8.2f m/s (frequency -> 0 limit)\n", vd);
     else
-        printf("divergence   none (frequency -> 0 limit)\n");
+        printf("divergence   none below %g m/s (frequency -> 0 limit)\n", o->v1_m_s);
     if (auto_modes) {
         printf("mode convergence (< %g %%):", 100 * SAW_FLUTTER_CONV_TOL);
         for (int k = 0; k < c->n_steps; k++) {
@@ -269,14 +269,20 @@ static void print_text(const char *cfg, const saw_wing *w, const saw_flutter *f,
 int saw_gen_cmd_flutter(int argc, char **argv)
 {
     static const struct option opts[] = {
-        {"config", required_argument, NULL, 'c'},  {"json", no_argument, NULL, 'j'},
-        {"output", required_argument, NULL, 'o'},  {"method", required_argument, NULL, 'm'},
-        {"modes", required_argument, NULL, 'n'},   {"speeds", required_argument, NULL, 's'},
-        {"damping", required_argument, NULL, 'g'}, {"sweep-terms", required_argument, NULL, 't'},
-        {"help", no_argument, NULL, 'h'},          {NULL, 0, NULL, 0},
+        {"config", required_argument, NULL, 'c'},
+        {"json", no_argument, NULL, 'j'},
+        {"output", required_argument, NULL, 'o'},
+        {"method", required_argument, NULL, 'm'},
+        {"modes", required_argument, NULL, 'n'},
+        {"speeds", required_argument, NULL, 's'},
+        {"damping", required_argument, NULL, 'g'},
+        {"sweep-terms", required_argument, NULL, 't'},
+        {"section-aero", required_argument, NULL, 'a'},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
     };
     const char *cfg = DEFAULT_CONFIG, *out = NULL;
-    int json = 0, method = SAW_FLUTTER_PK, modes = 0, terms = -1, have_speeds = 0, c;
+    int json = 0, method = SAW_FLUTTER_PK, modes = 0, terms = -1, have_speeds = 0, aero = -1, c;
     double sp[3] = {0}, damping = 0.0;
     saw_error err;
     saw_error_clear(&err);
@@ -334,6 +340,17 @@ int saw_gen_cmd_flutter(int argc, char **argv)
                 return 2;
             }
             break;
+        case 'a':
+            if (strcmp(optarg, "panel") == 0)
+                aero = SAW_FLUTTER_AERO_PANEL;
+            else if (strcmp(optarg, "thin_airfoil") == 0)
+                aero = SAW_FLUTTER_AERO_THIN;
+            else {
+                fprintf(stderr, NAME ": --section-aero: must be panel or thin_airfoil, got '%s'\n",
+                        optarg);
+                return 2;
+            }
+            break;
         case ':':
             fprintf(stderr, NAME ": %s: needs a value (see " NAME " --help)\n", argv[optind - 1]);
             return 2;
@@ -364,6 +381,8 @@ int saw_gen_cmd_flutter(int argc, char **argv)
     }
     if (terms < 0)
         terms = w->flutter_sweep_terms;
+    if (aero >= 0)
+        w->flutter_section_aero = aero;
     saw_flutter_options o;
     saw_flutter_options_default(&o);
     o.method = method;
@@ -401,6 +420,8 @@ int saw_gen_cmd_flutter(int argc, char **argv)
     }
     if (!rc)
         rc = saw_flutter_divergence(f, &vd, &err);
+    if (!rc && !(vd <= o.v1_m_s))
+        vd = NAN; /* beyond the range: not part of the mode-count convergence, not reported */
     if (rc) {
         status = rc == SAW_E_INVAL || rc == SAW_E_DOMAIN ? 2 : 1;
         goto done;

@@ -6,14 +6,14 @@
  * U = V cos L, spanwise flow Vs = V sin L along +s, semichord b, EA at a b aft of mid-chord,
  * circulatory lift at the aerodynamic centre, e [m] ahead of the EA), with the convected
  * derivative D = d/dt + Vs d/ds of modified strip theory (Barmby, Cunningham & Garrick 1951,
- * NACA TR 1014; Bisplinghoff, Ashley & Halfman 1955 §5-6):
+ * NACA TR 1014; Bisplinghoff, Ashley & Halfman 1955, ch. 5):
  *     W0 = -D w + U theta - a b D theta     uniform part of the downwash
  *     W1 = D theta                          its chordwise gradient
  *     Q  = W0 + (b/2) W1                    downwash at the three-quarter chord
  *     L  = pi rho b^2 D W0 + rho U b cl_a C(k) Q                          (lift, + up)
  *     M  = a b pi rho b^2 D W0 - pi rho b^2 [U (b/2) W1 + (b^2/8) D W1] + e rho U b cl_a C(k) Q
  * which at L = 0 and cl_a = 2 pi, e = b (a + 1/2) is Theodorsen's (1935, NACA TR 496; Hodges &
- * Pierce eq. 5.67 with h = -w). The convection of w and of theta in the downwash and the
+ * Pierce ch. 5, with their plunge h = -w). The convection of w and of theta in the downwash and the
  * convection in the pressure (the outer D) are the switchable groups (config.h).
  *
  * Discretisation (§3): Galerkin with the beam's own element shape functions (Hermite cubic
@@ -84,7 +84,7 @@ void saw_flutter_theodorsen(double k, double *F, double *G)
         return;
     }
     /* C = H1 / (H1 + i H0), H_n = J_n - i Y_n (Theodorsen 1935; Bisplinghoff, Ashley &
-     * Halfman eq. 5-311): with D = (J1 + Y0) + i (J0 - Y1), C = (J1 - i Y1) / D. */
+     * Halfman ch. 5): with D = (J1 + Y0) + i (J0 - Y1), C = (J1 - i Y1) / D. */
     const double J0 = j0(k), J1 = j1(k), Y0 = y0(k), Y1 = y1(k);
     const double dr = J1 + Y0, di = J0 - Y1, den = dr * dr + di * di;
     *F = (J1 * dr - Y1 * di) / den;
@@ -1022,7 +1022,8 @@ static int pk_real(const saw_flutter *f, ws *w, double V, double complex s0, dou
 /* A branch that has just reached the real axis: its complex pair has split into two real
  * roots, the one found (s) and its nearest real neighbour. Continue on the less stable of the
  * two -- the root that can cross zero (static divergence); the other one decays. */
-static void pk_split(const saw_flutter *f, ws *w, double V, double complex *v, double complex *s, long *iters)
+static void pk_split(const saw_flutter *f, ws *w, double V, double complex *v, double complex *s,
+                     long *iters)
 {
     const int n = f->n;
     (*iters)++;

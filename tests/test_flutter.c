@@ -148,17 +148,17 @@ Test(theodorsen, limits_steady_and_high_frequency)
     cr_assert(F == 1.0 && G == 0.0, "C(0) = 1");
     saw_flutter_theodorsen(1e-6, &F, &G);
     cr_assert(fabs(F - 1) < 1e-5 && fabs(G) < 1e-4, "C(k) -> 1 as k -> 0");
-    /* C(k) -> 1/2 - i/(8k) + O(k^-2) for large k (Bisplinghoff, Ashley & Halfman eq. 5-314) */
+    /* C(k) -> 1/2 - i/(8k) + O(k^-2) for large k (the Hankel functions' asymptotic series) */
     saw_flutter_theodorsen(100.0, &F, &G);
     cr_assert(fabs(F - 0.5) < 1e-4 && fabs(G + 1.0 / 800) < 1e-5, "C(100) = %.7f %+.7fi", F, G);
 }
 
 /* ---- the typical section ------------------------------------------------------------- */
 
-/* Hodges & Pierce (2nd ed. §5.5): mu = m/(pi rho b^2) = 20, r^2 = I_theta/(m b^2) = 0.24,
- * x_theta = 0.1 (mass centre aft of the EA, semichords), a = -0.2, omega_h/omega_theta =
- * 0.4; b = 1 m, rho = 1 kg/m^3, omega_theta = 1 rad/s, so speeds are U/(b omega_theta).
- * Coordinates (w + up, theta + nose up): M = [m, -m b x; -m b x, I], K = diag(m wh^2, I). */
+/* Hodges & Pierce (ch. 5, the typical section): mu = m/(pi rho b^2) = 20, r^2 = I_theta/(m b^2) =
+ * 0.24, x_theta = 0.1 (mass centre aft of the EA, semichords), a = -0.2, omega_h/omega_theta = 0.4;
+ * b = 1 m, rho = 1 kg/m^3, omega_theta = 1 rad/s, so speeds are U/(b omega_theta). Coordinates (w +
+ * up, theta + nose up): M = [m, -m b x; -m b x, I], K = diag(m wh^2, I). */
 typedef struct tsec {
     double M[4], K[4], w[2], dw[2], th[2], dth[2];
     saw_flutter_strip st;
@@ -200,7 +200,7 @@ static saw_flutter *tsec_make(tsec *t)
     return f;
 }
 
-/* Theodorsen's lift and moment (Hodges & Pierce eqs. 5.67-5.68; h = -w) of harmonic w and
+/* Theodorsen's lift and moment (1935; Hodges & Pierce ch. 5, h = -w) of harmonic w and
  * theta: the columns of the generalized force matrix. */
 Test(typical_section, aero_matrix_is_theodorsens_lift_and_moment)
 {
@@ -250,8 +250,8 @@ Test(typical_section, divergence_closed_form)
     saw_flutter_free(f);
 }
 
-/* Hodges & Pierce: U_F/(b omega_theta) = 2.18, omega_F/omega_theta = 0.65 (their Figs.
- * 5.19-5.20, p-k and k method alike). */
+/* Hodges & Pierce (ch. 5): U_F/(b omega_theta) = 2.18, omega_F/omega_theta = 0.65, from their
+ * p and k methods alike. */
 static void hodges_pierce(int method)
 {
     tsec t;
