@@ -16,7 +16,7 @@
  * Pierce ch. 5, with their plunge h = -w). The convection of w and of theta in the downwash and the
  * convection in the pressure (the outer D) are the switchable groups (config.h).
  *
- * Discretisation (§3): Galerkin with the beam's own element shape functions (Hermite cubic
+ * Discretisation (§2.3): Galerkin with the beam's own element shape functions (Hermite cubic
  * w; linear theta plus the coupling bubble of generator/beam.c), 3 Gauss points per beam;
  * the spanwise derivative of the pressure is integrated by parts onto the test function, so
  * no second derivative of theta (which the C0 element does not have) is needed; the root is
@@ -669,7 +669,6 @@ typedef struct ws {
     double complex *B, *lam, *vr, *zwork; /* k-method zgeev */
     double *rwork;
     lapack_int lzwork;
-    double *Cr, *Ci;         /* C(k_p) per strip */
     double complex *J, *rhs; /* p-k Newton: (n+1)^2 system and right-hand side */
     double complex *u, *x, *vb, *vp,
         *vt; /* p-k shapes: reference, iterate, branch, previous, trial */
@@ -688,7 +687,6 @@ static void ws_free(ws *w)
     free(w->B);
     free(w->zwork);
     free(w->rwork);
-    free(w->Cr);
     free(w->J);
     free(w->ipiv);
 }
@@ -705,11 +703,10 @@ static int ws_init(ws *w, const saw_flutter *f)
     w->wr = malloc(4 * (size_t)n * sizeof(double));
     w->B = malloc((nn * 2 + (size_t)n) * sizeof(double complex));
     w->rwork = malloc(2 * (size_t)n * sizeof(double));
-    w->Cr = malloc(2 * (size_t)f->np * sizeof(double));
     const size_t n1 = (size_t)n + 1;
     w->J = malloc((n1 * n1 + n1 + 5 * (size_t)n) * sizeof(double complex));
     w->ipiv = malloc(n1 * sizeof(lapack_int));
-    if (!w->A0r || !w->X || !w->S || !w->wr || !w->B || !w->rwork || !w->Cr || !w->J || !w->ipiv)
+    if (!w->A0r || !w->X || !w->S || !w->wr || !w->B || !w->rwork || !w->J || !w->ipiv)
         return SAW_E_NOMEM;
     w->rhs = w->J + n1 * n1;
     w->u = w->rhs + n1;
@@ -723,7 +720,6 @@ static int ws_init(ws *w, const saw_flutter *f)
     w->wi = w->wr + 2 * n;
     w->vr = w->B + nn;
     w->lam = w->B + 2 * nn;
-    w->Ci = w->Cr + f->np;
     /* workspace queries */
     double q;
     lapack_int info = LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'N', 'N', 2 * n, w->S, 2 * n, w->wr,
@@ -1289,13 +1285,8 @@ static crossing k_refine(const saw_flutter *f, ws *w, const saw_flutter_options 
     return c;
 }
 
-typedef struct kpoint {
-    double kr;
-    int ok;
-} kpoint;
-
 static int k_method(const saw_flutter *f, const saw_flutter_options *o, saw_flutter_result *r,
-                    ws *wss, int nth, crossing *best, int *best_br, saw_error *err)
+                    ws *wss, crossing *best, int *best_br, saw_error *err)
 {
     const int n = f->n, m = r->n_pts;
     const double wmin = 2 * M_PI * f->nat_hz[0], wmax = 2 * M_PI * f->nat_hz[n - 1];
@@ -1313,7 +1304,6 @@ static int k_method(const saw_flutter *f, const saw_flutter_options *o, saw_flut
         free(perm);
         return saw_error_set(err, SAW_E_NOMEM, "flutter: out of memory (k-method, %d points)", m);
     }
-    (void)nth;
 #pragma omp parallel for schedule(dynamic)
     for (int i = 0; i < m; i++) {
 #ifdef _OPENMP
@@ -1555,7 +1545,7 @@ int saw_flutter_solve(const saw_flutter *f, const saw_flutter_options *o, saw_fl
     } else {
         crossing c = {NAN, NAN, NAN};
         int br = -1;
-        if ((rc = k_method(f, o, r, wss, nth, &c, &br, err)))
+        if ((rc = k_method(f, o, r, wss, &c, &br, err)))
             goto done;
         r->flutter_m_s = c.V;
         r->flutter_hz = c.hz;
