@@ -20,33 +20,31 @@
 #include "saw/flutter.h"
 
 #define DEFAULT_CONFIG "tables/default.ini"
-#define NAME           "saw-gen speeds"
+#define NAME "saw-gen speeds"
 
 static void help(FILE *f)
 {
-    fprintf(
-        f,
-        "usage: " NAME " [--config F] --alpha-deg A [--json]\n"
-        "\n"
-        "Characteristic speeds [m/s] of the wing at rigid angle of attack A, searched from 5 m/s\n"
-        "up to the config's v_max_m_s by bracketing and root finding (to 0.01 m/s):\n"
-        "  divergence   tangent of the linearized static problem singular\n"
-        "  te_reversal  dM/d(tef) = 0: TE roll reversal (antisymmetric deflection)\n"
-        "  le_reversal  dM/d(lef) = 0: LE roll reversal\n"
-        "  critical     d(lift)/d(tef) = 0: semi-wing lift independent of the TE (paper Fig. 3)\n"
-        "  flutter      linear flutter about the undeformed wing, independent of A: the p-k\n"
-        "               method with the mode count converged (saw-gen flutter; docs/flutter.md),\n"
-        "               with its frequency [Hz] and the in-vacuo mode of the unstable branch\n"
-        "A speed that does not occur below v_max is reported as \"none below V_max\" (null in "
-        "JSON).\n"
-        "\n"
-        "options:\n"
-        "  --config F      wing configuration (INI)             [default " DEFAULT_CONFIG "]\n"
-        "  --alpha-deg A   [deg] rigid streamwise angle of attack          (required)\n"
-        "  --json          machine-readable output on stdout    [default: text]\n"
-        "  --help          this text\n"
-        "\n"
-        "exit status: 0 ok, 1 computation failed, 2 bad usage or input\n");
+    fprintf(f,
+            "usage: " NAME " [--config F] --alpha-deg A [--json]\n"
+            "\n"
+            "Characteristic speeds [m/s] of the wing at rigid angle of attack A, searched from 5 m/s\n"
+            "up to the config's v_max_m_s by bracketing and root finding (to 0.01 m/s):\n"
+            "  divergence   tangent of the linearized static problem singular\n"
+            "  te_reversal  dM/d(tef) = 0: TE roll reversal (antisymmetric deflection)\n"
+            "  le_reversal  dM/d(lef) = 0: LE roll reversal\n"
+            "  critical     d(lift)/d(tef) = 0: semi-wing lift independent of the TE (paper Fig. 3)\n"
+            "  flutter      linear flutter about the undeformed wing, independent of A: the p-k\n"
+            "               method with the mode count converged (saw-gen flutter; docs/flutter.md),\n"
+            "               with its frequency [Hz] and the in-vacuo mode of the unstable branch\n"
+            "A speed that does not occur below v_max is reported as \"none below V_max\" (null in JSON).\n"
+            "\n"
+            "options:\n"
+            "  --config F      wing configuration (INI)             [default " DEFAULT_CONFIG "]\n"
+            "  --alpha-deg A   [deg] rigid streamwise angle of attack          (required)\n"
+            "  --json          machine-readable output on stdout    [default: text]\n"
+            "  --help          this text\n"
+            "\n"
+            "exit status: 0 ok, 1 computation failed, 2 bad usage or input\n");
 }
 
 static void show(const char *label, double v, double vmax)
@@ -83,15 +81,9 @@ int saw_gen_cmd_speeds(int argc, char **argv)
     optind = 1;
     while ((c = getopt_long(argc, argv, ":", opts, NULL)) != -1) {
         switch (c) {
-        case 'c':
-            cfg = optarg;
-            break;
-        case 'j':
-            json = 1;
-            break;
-        case 'h':
-            help(stdout);
-            return 0;
+        case 'c': cfg = optarg; break;
+        case 'j': json = 1; break;
+        case 'h': help(stdout); return 0;
         case 'a':
             if (saw_cli_double("--alpha-deg", optarg, &alpha, &err)) {
                 fprintf(stderr, NAME ": %s\n", err.msg);
@@ -150,8 +142,8 @@ int saw_gen_cmd_speeds(int argc, char **argv)
         goto done;
     }
     if (json) {
-        printf("{\n  \"command\": \"speeds\",\n  \"alpha_deg\": %.12g,\n  \"v_max_m_s\": %.12g,\n",
-               alpha, w->v_max_m_s);
+        printf("{\n  \"command\": \"speeds\",\n  \"alpha_deg\": %.12g,\n  \"v_max_m_s\": %.12g,\n", alpha,
+               w->v_max_m_s);
         jnum("divergence_m_s", sp.divergence_m_s, 0);
         jnum("te_reversal_m_s", sp.te_reversal_m_s, 0);
         jnum("le_reversal_m_s", sp.le_reversal_m_s, 0);
@@ -172,8 +164,8 @@ int saw_gen_cmd_speeds(int argc, char **argv)
         show("le_reversal", sp.le_reversal_m_s, w->v_max_m_s);
         show("critical", sp.critical_m_s, w->v_max_m_s);
         if (fr.flutter_branch >= 0)
-            printf("%-13s %9.2f m/s  %.3f Hz, branch of mode %d (%.4g Hz); p-k, %d modes\n",
-                   "flutter", fr.flutter_m_s, fr.flutter_hz, fr.flutter_branch + 1,
+            printf("%-13s %9.2f m/s  %.3f Hz, branch of mode %d (%.4g Hz); p-k, %d modes\n", "flutter",
+                   fr.flutter_m_s, fr.flutter_hz, fr.flutter_branch + 1,
                    saw_flutter_natural_hz(fl)[fr.flutter_branch], saw_flutter_n(fl));
         else
             printf("%-13s none below V_max (%g m/s)\n", "flutter", w->v_max_m_s);
