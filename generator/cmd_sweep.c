@@ -176,7 +176,7 @@ int saw_gen_cmd_sweep(int argc, char **argv)
             fprintf(stderr, "saw-gen sweep: %s\n", err.msg);
         saw_sweep_result_free(&res);
         saw_config_free(&wing);
-        return 1;
+        return rc == SAW_E_INVAL ? 2 : 1; /* a grid or constants the table cannot hold */
     }
 
     double wall = res.wall_time_s + res.stage_s[SAW_SWEEP_STAGE_WRITE];

@@ -1,7 +1,14 @@
 /*
- * sweep.c -- the table generator (DESIGN.md §6, issue 5): the OpenMP sweep of the static
+ * sweep.c -- the table generator (docs/tables.md): the OpenMP sweep of the static
  * aeroelastic solver over TEF x LEF x alpha x V, the Table I derived columns, and the
  * atomic HDF5 writer of the schema in saw/table.h.
+ *
+ * Validity: the grid and constants pass saw_table_check_grid before anything is solved,
+ * and the node values saw_table_check_nodes before anything is written -- the loader's own
+ * checks -- so the generator never writes a table that the runtime would refuse.
+ * Integrity: the file has a SAW_TABLE_USERBLOCK-byte HDF5 user block; once HDF5 has closed
+ * the temporary, it is read back and the header with its SHA-256 (saw_table_stamp) written
+ * into the user block by plain I/O, before the temporary is renamed onto the target.
  *
  * Threading: HDF5 is called only from saw_sweep_write, which runs serially. The sweep's
  * parallel region touches only its own solver workspace and disjoint output slots.
@@ -31,7 +38,10 @@
 #define SAW_VERSION "unknown"
 #endif
 
-const char *saw_sweep_version(void) { return SAW_VERSION; }
+const char *saw_sweep_version(void)
+{
+    return SAW_VERSION;
+}
 
 void saw_sweep_options_default(saw_sweep_options *o)
 {
@@ -53,8 +63,8 @@ void saw_sweep_options_default(saw_sweep_options *o)
  *   L_dtef = 2 dM_dtef / Ixx [1/s^2],  Cl_dtef = 2 dM_dtef / (q S b);
  *   L_p = -2 dM_dp / Ixx [1/s],        Cl_p = (dL/dp) (2V/b) / (q S b)  (per p b / (2V)).
  * ------------------------------------------------------------------------------------- */
-void saw_sweep_record(const saw_aero_result *r, double speed_m_s, double rho_kg_m3,
-                      double S_m2, double b_m, double Ixx_kgm2, double rec[SAW_TABLE_NOUT])
+void saw_sweep_record(const saw_aero_result *r, double speed_m_s, double rho_kg_m3, double S_m2,
+                      double b_m, double Ixx_kgm2, double rec[SAW_TABLE_NOUT])
 {
     if (r->status != SAW_AERO_CONVERGED) {
         for (int k = 0; k < SAW_TABLE_NOUT; k++)
@@ -62,10 +72,10 @@ void saw_sweep_record(const saw_aero_result *r, double speed_m_s, double rho_kg_
         return;
     }
     double q = 0.5 * rho_kg_m3 * speed_m_s * speed_m_s; /* [Pa] dynamic pressure */
-    double qSb = q * S_m2 * b_m;                         /* [N m] */
-    double dL_dtef = 2.0 * r->dM_dtef;                   /* [N m/rad] aircraft */
-    double dL_dlef = 2.0 * r->dM_dlef;                   /* [N m/rad] */
-    double dL_dp = -2.0 * r->dM_dp;                      /* [N m s/rad] */
+    double qSb = q * S_m2 * b_m;                        /* [N m] */
+    double dL_dtef = 2.0 * r->dM_dtef;                  /* [N m/rad] aircraft */
+    double dL_dlef = 2.0 * r->dM_dlef;                  /* [N m/rad] */
+    double dL_dp = -2.0 * r->dM_dp;                     /* [N m s/rad] */
     rec[SAW_T_LIFT] = r->lift_N;
     rec[SAW_T_M] = r->M_Nm;
     rec[SAW_T_PITCH] = r->pitch_Nm;
@@ -78,9 +88,9 @@ void saw_sweep_record(const saw_aero_result *r, double speed_m_s, double rho_kg_
     rec[SAW_T_DM_DALPHA] = r->dM_dalpha;
     rec[SAW_T_DLIFT_DTEF] = r->dlift_dtef;
     rec[SAW_T_DLIFT_DLEF] = r->dlift_dlef;
-    rec[SAW_T_L_DTEF] = dL_dtef / Ixx_kgm2;                          /* Table I L_delta */
+    rec[SAW_T_L_DTEF] = dL_dtef / Ixx_kgm2; /* Table I L_delta */
     rec[SAW_T_L_DLEF] = dL_dlef / Ixx_kgm2;
-    rec[SAW_T_L_P] = dL_dp / Ixx_kgm2;                               /* Table I L_p */
+    rec[SAW_T_L_P] = dL_dp / Ixx_kgm2; /* Table I L_p */
     rec[SAW_T_CL_DTEF] = dL_dtef / qSb;
     rec[SAW_T_CL_DLEF] = dL_dlef / qSb;
     rec[SAW_T_CL_P] = dL_dp * (2.0 * speed_m_s / b_m) / qSb;
@@ -182,7 +192,7 @@ static const char *const axis_desc[SAW_TABLE_NAXES] = {
     "airspeed V",
 };
 static const char *const grid_attr[SAW_TABLE_NAXES] = {"grid_tef_deg", "grid_lef_deg",
-                                                         "grid_alpha_deg", "grid_speed_m_s"};
+                                                       "grid_alpha_deg", "grid_speed_m_s"};
 
 /* Everything the writer opened, closed in one place. */
 typedef struct writer {
@@ -197,9 +207,9 @@ static int put_4d(writer *w, const hsize_t dims[4], const char *name, const char
                   saw_error *err, const char *path)
 {
     hid_t s = H5Screate_simple(4, dims, NULL);
-    hid_t d = s >= 0 ? H5Dcreate2(w->file, name, file_type, s, H5P_DEFAULT, H5P_DEFAULT,
-                                  H5P_DEFAULT)
-                     : -1;
+    hid_t d = s >= 0
+                  ? H5Dcreate2(w->file, name, file_type, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)
+                  : -1;
     int ok = d >= 0 && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0 &&
              put_str_attr(d, "units", units) == 0 && put_str_attr(d, "description", desc) == 0;
     for (unsigned a = 0; ok && a < SAW_TABLE_NAXES; a++)
@@ -223,23 +233,38 @@ static void utc_now(char buf[32])
     strftime(buf, 32, "%Y-%m-%dT%H:%M:%SZ", &tm);
 }
 
-static int check_grid(const char *path, const saw_sweep_grid *g, saw_error *err)
+static saw_table_consts attrs_consts(const saw_sweep_attrs *a)
 {
-    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
-        if (g->n[a] < 1 || !g->v[a])
-            return saw_error_set(err, SAW_E_INVAL, "%s: axis %s: empty", path,
-                                 saw_table_axis_names[a]);
-        for (int i = 0; i < g->n[a]; i++) {
-            if (!isfinite(g->v[a][i]))
-                return saw_error_set(err, SAW_E_INVAL, "%s: axis %s[%d]: not finite", path,
-                                     saw_table_axis_names[a], i);
-            if (i > 0 && !(g->v[a][i] > g->v[a][i - 1]))
-                return saw_error_set(err, SAW_E_INVAL,
-                                     "%s: axis %s: must be strictly increasing, got %.17g "
-                                     "after %.17g",
-                                     path, saw_table_axis_names[a], g->v[a][i], g->v[a][i - 1]);
-        }
+    return (saw_table_consts){a->S_m2, a->b_m, a->Ixx_kgm2, a->rho_kg_m3, a->mass_kg};
+}
+
+/* Read the closed temporary back, stamp its user block (header + SHA-256 of everything
+ * else) and write that block in place. The read is capped as the loader's is, so a table
+ * too large for the loader is refused here, not at load. */
+static int stamp_file(const char *path, const char *tmp, saw_error *err)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    int rc = saw_io_read(tmp, SAW_IO_TABLE_MAX, 0, &buf, &len, err);
+    if (rc != SAW_OK) {
+        char why[SAW_ERROR_MSG_MAX];
+        snprintf(why, sizeof why, "%s", err->msg);
+        return saw_error_set(err, rc, "%s: cannot read the written table back (%s)", path, why);
     }
+    rc = saw_table_stamp((unsigned char *)buf, len, err);
+    if (rc != SAW_OK) {
+        free(buf);
+        return saw_error_prefix(err, "%s", path);
+    }
+    int fd = open(tmp, O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
+    ssize_t put = fd >= 0 ? pwrite(fd, buf, SAW_TABLE_USERBLOCK, 0) : -1;
+    int e = errno;
+    if (fd >= 0 && close(fd) != 0 && put == SAW_TABLE_USERBLOCK)
+        put = -1, e = errno;
+    free(buf);
+    if (put != SAW_TABLE_USERBLOCK)
+        return saw_error_set(err, SAW_E_IO, "%s: cannot write the integrity header: %s", path,
+                             strerror(put < 0 ? e : EIO));
     return SAW_OK;
 }
 
@@ -335,7 +360,10 @@ int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *dat
                     const int32_t *status, const int32_t *iterations, const saw_sweep_attrs *a,
                     volatile sig_atomic_t *stop, saw_error *err)
 {
-    int rc = check_grid(path, g, err);
+    const saw_table_consts c = attrs_consts(a);
+    int rc = saw_table_check_grid(path, g->n, g->v, &c, err);
+    if (rc == SAW_OK)
+        rc = saw_table_check_nodes(path, g->n, g->v, data, status, iterations, err);
     if (rc != SAW_OK)
         return rc;
     saw_io_out out;
@@ -350,7 +378,11 @@ int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *dat
     w.file = -1;
     for (int k = 0; k < SAW_TABLE_NAXES; k++)
         w.axis[k] = -1;
-    w.file = H5Fcreate(tmp, H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    if (fcpl >= 0 && H5Pset_userblock(fcpl, SAW_TABLE_USERBLOCK) >= 0)
+        w.file = H5Fcreate(tmp, H5F_ACC_EXCL, fcpl, H5P_DEFAULT);
+    if (fcpl >= 0)
+        H5Pclose(fcpl);
     if (w.file < 0) {
         int e = errno;
         rc = saw_error_set(err, SAW_E_IO, "%s: cannot create: %s (%s)", path, h5_reason(w.why),
@@ -364,6 +396,8 @@ int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *dat
             H5Dclose(w.axis[k]);
     if (H5Fclose(w.file) < 0 && rc == SAW_OK)
         rc = saw_error_set(err, SAW_E_HDF5, "%s: cannot close: %s", tmp, h5_reason(w.why));
+    if (rc == SAW_OK)
+        rc = stamp_file(path, tmp, err);
 
     if (rc == SAW_OK && stop && *stop)
         rc = saw_error_set(err, SAW_E_INTR, "%s: interrupted; earlier file left untouched", path);
@@ -407,10 +441,10 @@ typedef struct sweep_thread {
 
 static const saw_axis *wing_axis(const saw_wing *w, int a)
 {
-    return a == SAW_AX_TEF ? &w->tef_deg
-         : a == SAW_AX_LEF ? &w->lef_deg
-         : a == SAW_AX_ALPHA ? &w->alpha_deg
-                             : &w->speed_m_s;
+    return a == SAW_AX_TEF     ? &w->tef_deg
+           : a == SAW_AX_LEF   ? &w->lef_deg
+           : a == SAW_AX_ALPHA ? &w->alpha_deg
+                               : &w->speed_m_s;
 }
 
 int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_result *res,
@@ -434,12 +468,18 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
         np *= ax->n;
     }
     res->n_points = np;
-    int rc = saw_config_hash(wing, res->config_sha256, err);
+    /* The loader's grid and constant checks, before anything is solved. */
+    const saw_table_consts consts = {wing->S_m2, wing->b_m, wing->Ixx_kgm2, wing->rho_kg_m3,
+                                     wing->mass_kg};
+    int rc = saw_table_check_grid(wing->path[0] ? wing->path : "sweep", res->grid.n, res->grid.v,
+                                  &consts, err);
+    if (rc != SAW_OK)
+        return rc;
+    rc = saw_config_hash(wing, res->config_sha256, err);
     if (rc != SAW_OK)
         return rc;
 
-    const int nt = res->grid.n[0], nl = res->grid.n[1], na = res->grid.n[2],
-              nv = res->grid.n[3];
+    const int nt = res->grid.n[0], nl = res->grid.n[1], na = res->grid.n[2], nv = res->grid.n[3];
     const long lines = (long)nt * nl * na; /* (tef, lef, alpha) speed lines */
     int nth = o->threads;
 #ifdef _OPENMP
@@ -537,9 +577,9 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
     /* Lines are independent; inside a line the speed walk is sequential, so each point's
      * warm-start chain (cold at the line's first speed, then the previous converged speed)
      * does not depend on which thread runs the line: values are bit-identical whatever nth. */
-#pragma omp parallel num_threads(nth) default(none)                                           \
-    shared(th, data, status, iters, done, abort_all, opt, vt, vl, va, vv)                    \
-    firstprivate(nl, na, nv, ntask, per_task, ndof, rho, S, b, Ixx, np)
+#pragma omp parallel num_threads(nth) default(none)                                                \
+    shared(th, data, status, iters, done, abort_all, opt, vt, vl, va, vv)                          \
+        firstprivate(nl, na, nv, ntask, per_task, ndof, rho, S, b, Ixx, np)
     {
         int tid = 0;
 #ifdef _OPENMP
@@ -548,50 +588,52 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
         sweep_thread *me = &th[tid];
 #pragma omp for schedule(dynamic, 1)
         for (long task = 0; task < ntask; task++) {
-          for (long line = task * per_task; line < (task + 1) * per_task; line++) {
-            int stop_now;
+            for (long line = task * per_task; line < (task + 1) * per_task; line++) {
+                int stop_now;
 #pragma omp atomic read
-            stop_now = abort_all;
-            if (stop_now || (opt.stop && *opt.stop))
-                break;
-            const int ia = (int)(line % na), il = (int)((line / na) % nl),
-                      it = (int)(line / ((long)na * nl));
-            int have_warm = 0;
-            for (int iv = 0; iv < nv; iv++) {
-                saw_aero_point pt = {vt[it], vl[il], va[ia], vv[iv], 0.0, 0.0};
-                saw_aero_result r;
-                int src = saw_aero_solve(me->solver, &pt, opt.warm_start && have_warm ? me->warm
-                                                                                    : NULL,
-                                         &r, &me->err);
-                if (src != SAW_OK) {
-                    /* A real error (not non-convergence): stop the sweep, keep the lowest line's
-                     * message so the report does not depend on scheduling. */
-                    if (me->err_line < 0 || line < me->err_line) {
-                        me->err_line = line;
-                        me->err_rc = src;
-                        saw_error_prefix(&me->err, "sweep at tef %g, lef %g, alpha %g deg, V %g m/s",
-                                         pt.tef_deg, pt.lef_deg, pt.alpha_deg, pt.speed_m_s);
-                    }
-#pragma omp atomic write
-                    abort_all = 1;
+                stop_now = abort_all;
+                if (stop_now || (opt.stop && *opt.stop))
                     break;
+                const int ia = (int)(line % na), il = (int)((line / na) % nl),
+                          it = (int)(line / ((long)na * nl));
+                int have_warm = 0;
+                for (int iv = 0; iv < nv; iv++) {
+                    saw_aero_point pt = {vt[it], vl[il], va[ia], vv[iv], 0.0, 0.0};
+                    saw_aero_result r;
+                    int src =
+                        saw_aero_solve(me->solver, &pt,
+                                       opt.warm_start && have_warm ? me->warm : NULL, &r, &me->err);
+                    if (src != SAW_OK) {
+                        /* A real error (not non-convergence): stop the sweep, keep the lowest
+                         * line's message so the report does not depend on scheduling. */
+                        if (me->err_line < 0 || line < me->err_line) {
+                            me->err_line = line;
+                            me->err_rc = src;
+                            saw_error_prefix(&me->err,
+                                             "sweep at tef %g, lef %g, alpha %g deg, V %g m/s",
+                                             pt.tef_deg, pt.lef_deg, pt.alpha_deg, pt.speed_m_s);
+                        }
+#pragma omp atomic write
+                        abort_all = 1;
+                        break;
+                    }
+                    const long node = line * nv + iv;
+                    status[node] = r.status;
+                    iters[node] = r.iterations;
+                    saw_sweep_record(&r, pt.speed_m_s, rho, S, b, Ixx,
+                                     data + node * SAW_TABLE_NOUT);
+                    /* A stalled point is still an equilibrium: a good starting guess. */
+                    have_warm = r.status == SAW_AERO_CONVERGED || r.status == SAW_AERO_STALLED;
+                    if (have_warm)
+                        memcpy(me->warm, saw_aero_solver_state(me->solver),
+                               (size_t)ndof * sizeof(double));
                 }
-                const long node = line * nv + iv;
-                status[node] = r.status;
-                iters[node] = r.iterations;
-                saw_sweep_record(&r, pt.speed_m_s, rho, S, b, Ixx, data + node * SAW_TABLE_NOUT);
-                /* A stalled point is still an equilibrium: a good starting guess. */
-                have_warm = r.status == SAW_AERO_CONVERGED || r.status == SAW_AERO_STALLED;
-                if (have_warm)
-                    memcpy(me->warm, saw_aero_solver_state(me->solver),
-                           (size_t)ndof * sizeof(double));
-            }
-            long d;
+                long d;
 #pragma omp atomic capture
-            d = done += nv;
-            if (tid == 0 && opt.progress)
-                opt.progress(d, np, opt.progress_ctx);
-          }
+                d = done += nv;
+                if (tid == 0 && opt.progress)
+                    opt.progress(d, np, opt.progress_ctx);
+            }
         }
     }
     double t3 = saw_cli_now();
@@ -615,8 +657,7 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
     if (bad_line >= 0)
         goto out;
     if (o->stop && *o->stop) {
-        rc = saw_error_set(err, SAW_E_INTR, "sweep: interrupted after %ld of %ld points", done,
-                           np);
+        rc = saw_error_set(err, SAW_E_INTR, "sweep: interrupted after %ld of %ld points", done, np);
         goto out;
     }
     for (long i = 0; i < np; i++)
@@ -668,8 +709,8 @@ int saw_sweep_write_result(const char *path, const saw_wing *wing, saw_sweep_res
     a.rho_kg_m3 = wing->rho_kg_m3;
     a.mass_kg = wing->mass_kg;
     double t0 = saw_cli_now();
-    int rc = saw_sweep_write(path, &res->grid, res->data, res->status, res->iterations, &a, stop,
-                             err);
+    int rc =
+        saw_sweep_write(path, &res->grid, res->data, res->status, res->iterations, &a, stop, err);
     res->stage_s[SAW_SWEEP_STAGE_WRITE] = saw_cli_now() - t0;
     return rc;
 }

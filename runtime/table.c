@@ -1,12 +1,17 @@
 /*
- * table.c -- the aeroelastic table (DESIGN.md §6-§7, issue 6): the validating HDF5 loader
- * and multilinear interpolation over TEF x LEF x alpha x V.
+ * table.c -- the aeroelastic table (docs/tables.md): the validating loader and multilinear
+ * interpolation over TEF x LEF x alpha x V.
  *
- * Load: every check runs before the table is handed out (schema version, axes strictly
- * increasing and made dimension scales, every dataset present with the axes' lengths and
- * its scales attached, values finite wherever the status says converged, optional config
- * hash). The file's per-output 4-D arrays are repacked node-major, SAW_TABLE_NOUT doubles
- * per node, so the 16 corners of a cell are 16 records (8 contiguous pairs along speed).
+ * Load (docs/tables.md "What the loader checks"): the file is read whole by plain I/O and
+ * its integrity header and SHA-256 verified before HDF5 parses a byte of it (libhdf5 1.10
+ * crashes or hangs on corrupt metadata); HDF5 then parses those same bytes in memory. Then
+ * structure (hard links only; contiguous, unfiltered, fully written storage inside the
+ * file; bounded attribute counts and sizes), schema version, optional config hash, the
+ * physical and grid checks shared with the writer (saw_table_check_grid), every dataset
+ * present with the axes' lengths and its scales attached, and the node values
+ * (saw_table_check_nodes). The file's per-output 4-D arrays are repacked node-major,
+ * SAW_TABLE_NOUT doubles per node, so the 16 corners of a cell are 16 records (8 contiguous
+ * pairs along speed).
  *
  * Interpolation: tensor-product linear interpolation (multilinear) in the cell that
  * brackets the query; with t_a in [0,1] the position in the cell along axis a,
@@ -19,17 +24,20 @@
 #include "saw/table.h"
 
 #include "saw/config.h"
+#include "saw/io.h"
 
-#include <errno.h>
+#include <limits.h>
 #include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
-#include <sys/stat.h>
 
 #include <hdf5.h>
 #include <hdf5_hl.h>
+#include <nettle/sha2.h>
 
 /* ---------------------------------------------------------------------------------------
  * Schema: the output columns, in node-record order (see the enum in saw/table.h).
@@ -62,7 +70,10 @@ static const saw_table_column columns[SAW_TABLE_NOUT] = {
      "uses p b / V: its Clp is half of this)"},
 };
 
-const saw_table_column *saw_table_columns(void) { return columns; }
+const saw_table_column *saw_table_columns(void)
+{
+    return columns;
+}
 
 const char *const saw_table_axis_names[SAW_TABLE_NAXES] = {"tef_deg", "lef_deg", "alpha_deg",
                                                            "speed_m_s"};
@@ -87,21 +98,21 @@ typedef struct axis_info {
 } axis_info;
 
 struct saw_table {
-    axis_info ai[SAW_TABLE_NAXES];   /* per-axis interpolation data */
-    int n[SAW_TABLE_NAXES];          /* breakpoints per axis */
-    double *ax[SAW_TABLE_NAXES];     /* breakpoints */
-    int uniform[SAW_TABLE_NAXES];    /* 1 if equally spaced (to round-off) */
-    double x0[SAW_TABLE_NAXES];      /* first breakpoint */
-    double inv_h[SAW_TABLE_NAXES];   /* 1 / uniform step */
-    int ncell[SAW_TABLE_NAXES];      /* cells per axis: max(n - 1, 1) */
-    long off[16];                    /* [doubles] offset of corner c from the cell's first;
-                                        bit 3 tef, bit 2 lef, bit 1 alpha, bit 0 speed */
-    size_t nodes;                    /* product of n */
-    double *data;                    /* node-major records: data[node*NOUT + k] */
-    size_t data_bytes;               /* allocation size of data */
-    int32_t *status;                 /* per node */
-    int32_t *iterations;             /* per node */
-    attr *attrs;                     /* root attributes */
+    axis_info ai[SAW_TABLE_NAXES]; /* per-axis interpolation data */
+    int n[SAW_TABLE_NAXES];        /* breakpoints per axis */
+    double *ax[SAW_TABLE_NAXES];   /* breakpoints */
+    int uniform[SAW_TABLE_NAXES];  /* 1 if equally spaced (to round-off) */
+    double x0[SAW_TABLE_NAXES];    /* first breakpoint */
+    double inv_h[SAW_TABLE_NAXES]; /* 1 / uniform step */
+    int ncell[SAW_TABLE_NAXES];    /* cells per axis: max(n - 1, 1) */
+    long off[16];                  /* [doubles] offset of corner c from the cell's first;
+                                      bit 3 tef, bit 2 lef, bit 1 alpha, bit 0 speed */
+    size_t nodes;                  /* product of n */
+    double *data;                  /* node-major records: data[node*NOUT + k] */
+    size_t data_bytes;             /* allocation size of data */
+    int32_t *status;               /* per node */
+    int32_t *iterations;           /* per node */
+    attr *attrs;                   /* root attributes */
     int nattrs;
     /* Interpolation instance for this CPU's vector ISA (chosen at load). */
     int (*interp)(const saw_table *, saw_table_cursor *, const double *, double *);
@@ -142,20 +153,35 @@ const double *saw_table_axis(const saw_table *t, int axis)
 {
     return axis >= 0 && axis < SAW_TABLE_NAXES ? t->ax[axis] : NULL;
 }
-const double *saw_table_data(const saw_table *t) { return t->data; }
+const double *saw_table_data(const saw_table *t)
+{
+    return t->data;
+}
 const char *const saw_table_axis_units[SAW_TABLE_NAXES] = {"deg", "deg", "deg", "m/s"};
 int saw_table_axis_uniform(const saw_table *t, int axis)
 {
     return axis >= 0 && axis < SAW_TABLE_NAXES ? t->uniform[axis] : 0;
 }
-int saw_table_attr_count(const saw_table *t) { return t->nattrs; }
+int saw_table_attr_count(const saw_table *t)
+{
+    return t->nattrs;
+}
 const char *saw_table_attr_name(const saw_table *t, int i)
 {
     return i >= 0 && i < t->nattrs ? t->attrs[i].name : NULL;
 }
-long saw_table_nodes(const saw_table *t) { return (long)t->nodes; }
-const int32_t *saw_table_status(const saw_table *t) { return t->status; }
-const int32_t *saw_table_iterations(const saw_table *t) { return t->iterations; }
+long saw_table_nodes(const saw_table *t)
+{
+    return (long)t->nodes;
+}
+const int32_t *saw_table_status(const saw_table *t)
+{
+    return t->status;
+}
+const int32_t *saw_table_iterations(const saw_table *t)
+{
+    return t->iterations;
+}
 
 const char *saw_table_attr(const saw_table *t, const char *name)
 {
@@ -174,14 +200,314 @@ double saw_table_attr_num(const saw_table *t, const char *name)
 }
 
 /* ---------------------------------------------------------------------------------------
+ * Integrity header (saw/table.h; docs/tables.md "Integrity")
+ * ------------------------------------------------------------------------------------- */
+static const char ub_magic[] = "saw table\n";
+static const unsigned char h5_signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+enum { DIGEST_HEX = 2 * SHA256_DIGEST_SIZE, SUPERBLOCK_MIN = 96 };
+
+/* SHA-256 of buf[0..len) leaving out the DIGEST_HEX bytes at field. */
+static void digest_without(const unsigned char *buf, size_t len, size_t field,
+                           char hex[DIGEST_HEX + 1])
+{
+    static const char digits[] = "0123456789abcdef";
+    uint8_t d[SHA256_DIGEST_SIZE];
+    struct sha256_ctx c;
+    sha256_init(&c);
+    sha256_update(&c, field, buf);
+    sha256_update(&c, len - field - DIGEST_HEX, buf + field + DIGEST_HEX);
+    sha256_digest(&c, sizeof d, d);
+    for (int i = 0; i < SHA256_DIGEST_SIZE; i++) {
+        hex[2 * i] = digits[d[i] >> 4];
+        hex[2 * i + 1] = digits[d[i] & 15];
+    }
+    hex[DIGEST_HEX] = '\0';
+}
+
+int saw_table_stamp(unsigned char *buf, size_t len, saw_error *err)
+{
+    if (len < SAW_TABLE_USERBLOCK + SUPERBLOCK_MIN ||
+        memcmp(buf + SAW_TABLE_USERBLOCK, h5_signature, sizeof h5_signature) != 0)
+        return saw_error_set(err, SAW_E_INVAL,
+                             "table image of %zu bytes: no HDF5 superblock after a %d-byte user "
+                             "block",
+                             len, SAW_TABLE_USERBLOCK);
+    char head[64];
+    size_t field = (size_t)snprintf(head, sizeof head, "%sschema %d\nsha256 ", ub_magic,
+                                    SAW_TABLE_SCHEMA_VERSION);
+    memset(buf, 0, SAW_TABLE_USERBLOCK);
+    memcpy(buf, head, field);
+    buf[field + DIGEST_HEX] = '\n';
+    char hex[DIGEST_HEX + 1];
+    digest_without(buf, len, field, hex);
+    memcpy(buf + field, hex, DIGEST_HEX);
+    return SAW_OK;
+}
+
+static int refuse_file(const char *path, saw_error *err, const char *why)
+{
+    return saw_error_set(err, SAW_E_HDF5, "%s: %s; regenerate with saw-gen sweep", path, why);
+}
+
+static uint64_t le64(const unsigned char *p)
+{
+    uint64_t v = 0;
+    for (int i = 7; i >= 0; i--)
+        v = v << 8 | p[i];
+    return v;
+}
+
+/* The HDF5 superblock after the user block, as saw-gen writes it (version 0 or 1, 8-byte
+ * addresses and lengths): its base address must be the end of the user block and its
+ * end-of-file address the file's length, so that HDF5 addresses nothing outside the
+ * verified bytes. */
+static int check_superblock(const char *path, const unsigned char *b, size_t len, saw_error *err)
+{
+    const unsigned char *s = b + SAW_TABLE_USERBLOCK;
+    if (memcmp(s, h5_signature, sizeof h5_signature) != 0)
+        return refuse_file(path, err, "no HDF5 superblock after the integrity header");
+    if (s[8] > 1 || s[13] != 8 || s[14] != 8)
+        return saw_error_set(err, SAW_E_HDF5,
+                             "%s: HDF5 superblock version %d with %d-byte addresses: saw tables "
+                             "use version 0 or 1 with 8-byte addresses; regenerate with saw-gen "
+                             "sweep",
+                             path, s[8], s[13]);
+    size_t at = s[8] == 0 ? 24 : 28;
+    uint64_t base = le64(s + at), eof = le64(s + at + 16);
+    if (base != SAW_TABLE_USERBLOCK || eof != len)
+        return saw_error_set(err, SAW_E_HDF5,
+                             "%s: HDF5 superblock records base address %llu and end of file "
+                             "%llu, expected %d and the file's %zu bytes; regenerate with "
+                             "saw-gen sweep",
+                             path, (unsigned long long)base, (unsigned long long)eof,
+                             SAW_TABLE_USERBLOCK, len);
+    return SAW_OK;
+}
+
+/* The integrity header, parsed strictly, and the digest: before HDF5 sees a byte. */
+static int check_integrity(const char *path, const unsigned char *b, size_t len, saw_error *err)
+{
+    if (len >= sizeof h5_signature && memcmp(b, h5_signature, sizeof h5_signature) == 0)
+        return refuse_file(path, err,
+                           "an HDF5 file without the saw integrity header (a table of schema 1, "
+                           "or not written by saw-gen)");
+    if (len < sizeof ub_magic - 1 || memcmp(b, ub_magic, sizeof ub_magic - 1) != 0)
+        return saw_error_set(err, SAW_E_HDF5,
+                             "%s: not a saw table: no 'saw table' integrity header (foreign, "
+                             "truncated or corrupt; %zu bytes)",
+                             path, len);
+    if (len < SAW_TABLE_USERBLOCK + SUPERBLOCK_MIN)
+        return saw_error_set(err, SAW_E_HDF5,
+                             "%s: truncated: %zu bytes, fewer than the integrity header and an "
+                             "HDF5 superblock; regenerate with saw-gen sweep",
+                             path, len);
+    const char *p = (const char *)b + sizeof ub_magic - 1;
+    const char *const ub_end = (const char *)b + SAW_TABLE_USERBLOCK;
+    if (strncmp(p, "schema ", 7) != 0)
+        return refuse_file(path, err, "integrity header corrupt: line 2 is not 'schema N'");
+    p += 7;
+    long schema = 0;
+    int nd = 0;
+    while (nd < 6 && p[nd] >= '0' && p[nd] <= '9')
+        schema = schema * 10 + (p[nd++] - '0');
+    if (nd == 0 || p[nd] != '\n')
+        return refuse_file(path, err, "integrity header corrupt: line 2 is not 'schema N'");
+    p += nd + 1;
+    if (schema != SAW_TABLE_SCHEMA_VERSION)
+        return saw_error_set(err, SAW_E_HDF5,
+                             "%s: table schema %ld is not known (this build reads schema %d); "
+                             "regenerate with saw-gen sweep",
+                             path, schema, SAW_TABLE_SCHEMA_VERSION);
+    if (strncmp(p, "sha256 ", 7) != 0)
+        return refuse_file(path, err,
+                           "integrity header corrupt: line 3 is not 'sha256' and the digest");
+    p += 7;
+    for (int i = 0; i < DIGEST_HEX; i++)
+        if (!((p[i] >= '0' && p[i] <= '9') || (p[i] >= 'a' && p[i] <= 'f')))
+            return refuse_file(path, err,
+                               "integrity header corrupt: the digest must be 64 lowercase hex "
+                               "digits");
+    if (p[DIGEST_HEX] != '\n')
+        return refuse_file(path, err, "integrity header corrupt: no newline after the digest");
+    for (const char *q = p + DIGEST_HEX + 1; q < ub_end; q++)
+        if (*q != '\0')
+            return saw_error_set(err, SAW_E_HDF5,
+                                 "%s: integrity header corrupt: byte %td of the %d-byte user "
+                                 "block must be zero (padding); regenerate with saw-gen sweep",
+                                 path, q - (const char *)b, SAW_TABLE_USERBLOCK);
+    char hex[DIGEST_HEX + 1];
+    digest_without(b, len, (size_t)(p - (const char *)b), hex);
+    if (memcmp(hex, p, DIGEST_HEX) != 0)
+        return refuse_file(path, err,
+                           "content does not match its SHA-256 digest (corrupted or altered "
+                           "after it was written)");
+    return check_superblock(path, b, len, err);
+}
+
+/* ---------------------------------------------------------------------------------------
+ * The validity checks shared with the writer (saw/table.h)
+ * ------------------------------------------------------------------------------------- */
+
+/* Bytes a table of nn nodes stores as values (18 float64 outputs, 2 int32 columns). */
+static double value_bytes(double nn)
+{
+    return nn * (SAW_TABLE_NOUT * 8.0 + 2 * 4.0);
+}
+
+static int check_axis(const char *where, int a, int n, const double *v, saw_error *err)
+{
+    const char *nm = saw_table_axis_names[a];
+    if (n < 1 || !v)
+        return saw_error_set(err, SAW_E_INVAL, "%s: axis '%s': empty (at least one breakpoint)",
+                             where, nm);
+    if (n > SAW_TABLE_AXIS_MAX)
+        return saw_error_set(err, SAW_E_INVAL, "%s: axis '%s': %d points, more than %d", where, nm,
+                             n, SAW_TABLE_AXIS_MAX);
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(v[i]))
+            return saw_error_set(err, SAW_E_INVAL, "%s: axis '%s'[%d]: %g, not finite", where, nm,
+                                 i, v[i]);
+        if (i > 0 && !(v[i] > v[i - 1]))
+            return saw_error_set(err, SAW_E_INVAL,
+                                 "%s: axis '%s': not strictly increasing at index %d (%.17g "
+                                 "after %.17g)",
+                                 where, nm, i, v[i], v[i - 1]);
+    }
+    return SAW_OK;
+}
+
+int saw_table_check_grid(const char *where, const int n[SAW_TABLE_NAXES],
+                         const double *const v[SAW_TABLE_NAXES], const saw_table_consts *c,
+                         saw_error *err)
+{
+    double nn = 1;
+    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+        int rc = check_axis(where, a, n[a], v[a], err);
+        if (rc != SAW_OK)
+            return rc;
+        nn *= n[a];
+    }
+    /* The values alone must fit in what the loader reads, with room for the metadata (the
+     * config text, up to SAW_IO_TEXT_MAX, and HDF5's own). */
+    const double room = (double)SAW_IO_TABLE_MAX - (double)SAW_IO_TEXT_MAX - (1 << 20);
+    if (value_bytes(nn) > room)
+        return saw_error_set(err, SAW_E_INVAL,
+                             "%s: grid of %.0f nodes: its values need %.0f MiB, more than the "
+                             "%.0f MiB a table may hold (SAW_IO_TABLE_MAX); use fewer points",
+                             where, nn, value_bytes(nn) / 1048576.0, room / 1048576.0);
+    static const struct {
+        const char *name, *what, *units;
+        size_t off;
+    } k[] = {
+        {"S_m2", "reference wing area", "m^2", offsetof(saw_table_consts, S_m2)},
+        {"b_m", "reference span", "m", offsetof(saw_table_consts, b_m)},
+        {"Ixx_kgm2", "roll inertia", "kg m^2", offsetof(saw_table_consts, Ixx_kgm2)},
+        {"rho_kg_m3", "air density", "kg/m^3", offsetof(saw_table_consts, rho_kg_m3)},
+        {"mass_kg", "aircraft mass", "kg", offsetof(saw_table_consts, mass_kg)},
+    };
+    for (size_t i = 0; i < sizeof k / sizeof k[0]; i++) {
+        double x;
+        memcpy(&x, (const char *)c + k[i].off, sizeof x);
+        if (!(isnormal(x) && x > 0))
+            return saw_error_set(err, SAW_E_INVAL,
+                                 "%s: aircraft constant %s = %g is present but non-physical: the "
+                                 "%s must be a finite number > 0 [%s]",
+                                 where, k[i].name, x, k[i].what, k[i].units);
+    }
+    /* Cl = 2 dM / (q S b): the moments scale with q, so with q S b far from under- and
+     * overflow their ratio is representable (a speed of 1e-200 m/s gives q = 0: 0/0). */
+    const double *V = v[SAW_AX_SPEED];
+    for (int i = 0; i < n[SAW_AX_SPEED]; i++) {
+        double qSb = 0.5 * c->rho_kg_m3 * V[i] * V[i] * c->S_m2 * c->b_m;
+        if (!(V[i] > 0) || !(qSb >= 1e-100 && qSb <= 1e100))
+            return saw_error_set(err, SAW_E_INVAL,
+                                 "%s: axis 'speed_m_s'[%d] = %g m/s: the Cl columns divide by "
+                                 "1/2 rho V^2 S b = %g N m, which must lie in [1e-100, 1e100] "
+                                 "(speeds > 0 of ordinary magnitude)",
+                                 where, i, V[i], qSb);
+    }
+    return SAW_OK;
+}
+
+int saw_table_check_nodes(const char *where, const int n[SAW_TABLE_NAXES],
+                          const double *const v[SAW_TABLE_NAXES], const double *data,
+                          const int32_t *status, const int32_t *iterations, saw_error *err)
+{
+    size_t nn = (size_t)n[0] * (size_t)n[1] * (size_t)n[2] * (size_t)n[3];
+    for (size_t i = 0; i < nn; i++) {
+        if (status[i] < 0 || status[i] > 3)
+            return saw_error_set(err, SAW_E_INVAL,
+                                 "%s: dataset 'status' at node %zu: %d is not a status code (0 "
+                                 "converged .. 3 stalled)",
+                                 where, i, (int)status[i]);
+        if (iterations[i] < 0)
+            return saw_error_set(err, SAW_E_INVAL, "%s: dataset 'iterations' at node %zu: %d < 0",
+                                 where, i, (int)iterations[i]);
+        if (status[i] != 0)
+            continue;
+        for (int k = 0; k < SAW_TABLE_NOUT; k++) {
+            double x = data[i * SAW_TABLE_NOUT + (size_t)k];
+            if (isfinite(x))
+                continue;
+            size_t r = i;
+            int iv = (int)(r % (size_t)n[3]);
+            r /= (size_t)n[3];
+            int ia = (int)(r % (size_t)n[2]);
+            r /= (size_t)n[2];
+            int il = (int)(r % (size_t)n[1]);
+            int it = (int)(r / (size_t)n[1]);
+            return saw_error_set(err, SAW_E_INVAL,
+                                 "%s: dataset '%s' at tef %g, lef %g, alpha %g deg, V %g m/s: %g "
+                                 "but status says converged (values must be finite there)",
+                                 where, columns[k].name, v[0][it], v[1][il], v[2][ia], v[3][iv], x);
+        }
+    }
+    return SAW_OK;
+}
+
+/* ---------------------------------------------------------------------------------------
  * Loader
  * ------------------------------------------------------------------------------------- */
+
+/* What a table may hold, bounded before it is read: generous multiples of what saw-gen
+ * writes (22 root attributes, 24 datasets with at most 8 attributes each). */
+enum {
+    MAX_LINKS = 64,         /* links in the root group */
+    MAX_ROOT_ATTRS = 64,    /* root attributes */
+    MAX_DSET_ATTRS = 32,    /* attributes of one dataset */
+    MAX_ATTR_BYTES = 65536, /* stored bytes of one attribute */
+    MAX_NAME = 255,         /* bytes of an attribute name */
+    MAX_STRING = 4096       /* bytes of a string attribute other than config_text */
+};
+
+/* A name or text from the file made safe for a one-line message: control and non-ASCII
+ * bytes as \\xNN, cut after max bytes (out holds max + 8). */
+static const char *printable_n(const char *s, char *out, size_t max)
+{
+    size_t o = 0, i = 0;
+    for (; s[i] && o < max; i++) {
+        unsigned char ch = (unsigned char)s[i];
+        if (ch >= 0x20 && ch < 0x7f && ch != '\\')
+            out[o++] = (char)ch;
+        else
+            o += (size_t)snprintf(out + o, 8, "\\x%02x", ch);
+    }
+    if (s[i])
+        o += (size_t)snprintf(out + o, 4, "...");
+    out[o] = '\0';
+    return out;
+}
+
+static const char *printable(const char *s, char out[80])
+{
+    return printable_n(s, out, 64);
+}
 
 /* Innermost (most specific) message of HDF5's error stack, then clear the stack. */
 static herr_t walk_first(unsigned n, const H5E_error2_t *e, void *ctx)
 {
     if (n == 0 && e->desc)
-        snprintf((char *)ctx, 160, "%s", e->desc);
+        printable_n(e->desc, (char *)ctx, 150);
     return 0;
 }
 
@@ -197,12 +523,14 @@ static const char *h5_reason(char buf[160])
 
 typedef struct loader {
     const char *path;
+    size_t len; /* [bytes] the verified file image */
     hid_t file;
     hid_t axis[SAW_TABLE_NAXES];
     saw_table *t;
     saw_error *err;
     char why[160];
-    int failed; /* an attribute callback set err */
+    char name[80]; /* scratch for printable() */
+    int failed;    /* a callback set err */
 } loader;
 
 static char *dup_str(const char *s)
@@ -223,8 +551,8 @@ static int sane_numeric_type(hid_t ft)
     H5T_class_t cls = H5Tget_class(ft);
     size_t size = H5Tget_size(ft), prec = H5Tget_precision(ft);
     int off = H5Tget_offset(ft);
-    if ((cls != H5T_INTEGER && cls != H5T_FLOAT) || !(size == 1 || size == 2 || size == 4 ||
-                                                      size == 8))
+    if ((cls != H5T_INTEGER && cls != H5T_FLOAT) ||
+        !(size == 1 || size == 2 || size == 4 || size == 8))
         return 0;
     if (prec == 0 || off < 0 || prec + (size_t)off > 8 * size)
         return 0;
@@ -239,13 +567,67 @@ static int sane_numeric_type(hid_t ft)
     return 1;
 }
 
-/* Read one root attribute: strings (fixed or variable length) and numeric scalars. Other
- * kinds are ignored (a newer generator may add them). */
+static int fail(loader *L, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int fail(loader *L, int code, const char *fmt, ...)
+{
+    char msg[SAW_ERROR_MSG_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    L->failed = 1;
+    return saw_error_set(L->err, code, "%s: %s", L->path, msg);
+}
+
+/* Read one scalar string attribute into a malloc'ed string (NULL with L->err set). Fixed
+ * strings are bounded by their stored size (checked by the caller), variable-length ones
+ * after the read by their length: limit bytes. */
+static char *read_str_attr(loader *L, hid_t a, hid_t ft, const char *name, size_t limit)
+{
+    char *str = NULL;
+    hid_t mt = H5Tcopy(H5T_C_S1);
+    if (H5Tis_variable_str(ft) > 0) {
+        H5Tset_size(mt, H5T_VARIABLE);
+        H5Tset_cset(mt, H5Tget_cset(ft));
+        char *p = NULL;
+        if (H5Aread(a, mt, &p) >= 0) {
+            if (p && strlen(p) > limit)
+                fail(L, SAW_E_HDF5,
+                     "root attribute '%s': a string of %zu bytes, more than the %zu a saw table "
+                     "attribute may hold",
+                     printable(name, L->name), strlen(p), limit);
+            else if (!(str = dup_str(p ? p : "")))
+                fail(L, SAW_E_NOMEM, "out of memory reading attributes");
+            H5free_memory(p);
+        }
+    } else {
+        size_t n = H5Tget_size(ft);
+        H5Tset_size(mt, n + 1);
+        H5Tset_strpad(mt, H5T_STR_NULLTERM);
+        str = calloc(n + 2, 1);
+        if (!str)
+            fail(L, SAW_E_NOMEM, "out of memory reading attributes");
+        else if (H5Aread(a, mt, str) < 0)
+            str = (free(str), NULL);
+    }
+    H5Tclose(mt);
+    return str;
+}
+
+/* Read one root attribute: strings (fixed or variable length) and numeric scalars, each
+ * bounded before it is read. Other kinds are ignored (a newer generator may add them). */
 static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, void *ctx)
 {
-    (void)info;
     loader *L = ctx;
     saw_table *t = L->t;
+    if (strlen(name) > MAX_NAME || info->data_size > MAX_ATTR_BYTES) {
+        fail(L, SAW_E_HDF5,
+             "root attribute '%s': %zu-byte name, %llu bytes stored: more than a saw table "
+             "attribute may hold (%d, %d)",
+             printable(name, L->name), strlen(name), (unsigned long long)info->data_size, MAX_NAME,
+             MAX_ATTR_BYTES);
+        return -1;
+    }
     hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
     if (a < 0)
         return 0;
@@ -256,35 +638,18 @@ static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, voi
     double num = NAN;
     int have = 0;
     if (cls == H5T_STRING && npts == 1) {
-        if (H5Tis_variable_str(ft) > 0) {
-            hid_t mt = H5Tcopy(H5T_C_S1);
-            H5Tset_size(mt, H5T_VARIABLE);
-            H5Tset_cset(mt, H5Tget_cset(ft));
-            char *p = NULL;
-            if (H5Aread(a, mt, &p) >= 0) {
-                str = dup_str(p ? p : "");
-                have = str != NULL;
-                H5free_memory(p);
-            }
-            H5Tclose(mt);
-        } else {
-            size_t n = H5Tget_size(ft);
-            hid_t mt = H5Tcopy(H5T_C_S1);
-            H5Tset_size(mt, n + 1);
-            H5Tset_strpad(mt, H5T_STR_NULLTERM);
-            str = calloc(n + 2, 1);
-            if (str && H5Aread(a, mt, str) >= 0)
-                have = 1;
-            H5Tclose(mt);
-        }
+        size_t limit = strcmp(name, "config_text") == 0 ? SAW_IO_TEXT_MAX : MAX_STRING;
+        str = read_str_attr(L, a, ft, name, limit);
+        have = str != NULL;
     } else if ((cls == H5T_INTEGER || cls == H5T_FLOAT) && npts == 1 && sane_numeric_type(ft)) {
         have = H5Aread(a, H5T_NATIVE_DOUBLE, &num) >= 0;
     }
     H5Sclose(sp);
     H5Tclose(ft);
     H5Aclose(a);
+    if (L->failed)
+        return -1;
     if (!have) {
-        free(str);
         H5Eclear2(H5E_DEFAULT);
         return 0;
     }
@@ -295,8 +660,7 @@ static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, voi
             t->attrs = na;
         free(nm);
         free(str);
-        saw_error_set(L->err, SAW_E_NOMEM, "%s: out of memory reading attributes", L->path);
-        L->failed = 1;
+        fail(L, SAW_E_NOMEM, "out of memory reading attributes");
         return -1;
     }
     t->attrs = na;
@@ -304,7 +668,104 @@ static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, voi
     return 0;
 }
 
-/* Open a dataset, check rank/shape/class; returns the id or sets err. */
+/* Only hard links: a soft or external link could lead outside the verified bytes. */
+static herr_t check_link(hid_t g, const char *name, const H5L_info_t *li, void *ctx)
+{
+    (void)g;
+    loader *L = ctx;
+    if (li->type == H5L_TYPE_HARD)
+        return 0;
+    fail(L, SAW_E_HDF5,
+         "'%s' is %s link: a saw table holds only hard links (a link could lead outside the "
+         "verified file)",
+         printable(name, L->name),
+         li->type == H5L_TYPE_SOFT       ? "a soft"
+         : li->type == H5L_TYPE_EXTERNAL ? "an external"
+                                         : "a user-defined");
+    return -1;
+}
+
+/* The root group, bounded before anything in it is read. */
+static int check_root(loader *L)
+{
+    H5G_info_t gi;
+    H5O_info_t oi;
+    if (H5Gget_info(L->file, &gi) < 0 || H5Oget_info2(L->file, &oi, H5O_INFO_NUM_ATTRS) < 0)
+        return fail(L, SAW_E_HDF5, "cannot read the root group: %s", h5_reason(L->why));
+    if (gi.nlinks > MAX_LINKS)
+        return fail(L, SAW_E_HDF5,
+                    "root group has %llu links, more than the %d a saw table may have",
+                    (unsigned long long)gi.nlinks, MAX_LINKS);
+    if (oi.num_attrs > MAX_ROOT_ATTRS)
+        return fail(L, SAW_E_HDF5,
+                    "root group has %llu attributes, more than the %d a saw table may have",
+                    (unsigned long long)oi.num_attrs, MAX_ROOT_ATTRS);
+    hsize_t idx = 0;
+    if (H5Literate(L->file, H5_INDEX_NAME, H5_ITER_INC, &idx, check_link, L) < 0 || L->failed)
+        return L->failed ? L->err->code
+                         : fail(L, SAW_E_HDF5, "cannot list the root group: %s", h5_reason(L->why));
+    return SAW_OK;
+}
+
+static const char *layout_name(H5D_layout_t l)
+{
+    return l == H5D_COMPACT   ? "compact"
+           : l == H5D_CHUNKED ? "chunked"
+           : l == H5D_VIRTUAL ? "virtual"
+                              : "unknown";
+}
+
+/* A dataset's storage is what saw-gen writes, checked before its values are read: no
+ * external files, contiguous (not virtual, chunked or filtered), every value written (the
+ * allocated size is points x element size: an unwritten dataset reads as fill values) and
+ * inside the verified bytes; few attributes. */
+static int check_storage(loader *L, hid_t d, const char *name)
+{
+    hid_t dcpl = H5Dget_create_plist(d), sp = H5Dget_space(d), ty = H5Dget_type(d);
+    H5D_layout_t lay = dcpl >= 0 ? H5Pget_layout(dcpl) : H5D_LAYOUT_ERROR;
+    int next = dcpl >= 0 ? H5Pget_external_count(dcpl) : -1;
+    int nfil = dcpl >= 0 ? H5Pget_nfilters(dcpl) : -1;
+    hssize_t np = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    size_t es = ty >= 0 ? H5Tget_size(ty) : 0;
+    hsize_t got = H5Dget_storage_size(d);
+    haddr_t off = H5Dget_offset(d);
+    H5O_info_t oi;
+    int nattr = H5Oget_info2(d, &oi, H5O_INFO_NUM_ATTRS) < 0
+                    ? -1
+                    : (int)(oi.num_attrs > INT_MAX ? INT_MAX : oi.num_attrs);
+    if (dcpl >= 0)
+        H5Pclose(dcpl);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (ty >= 0)
+        H5Tclose(ty);
+    H5Eclear2(H5E_DEFAULT);
+    if (next != 0)
+        return fail(L, SAW_E_HDF5,
+                    "dataset '%s' keeps its values in external files: a saw table holds its "
+                    "values inside the file",
+                    name);
+    if (lay != H5D_CONTIGUOUS || nfil != 0)
+        return fail(L, SAW_E_HDF5,
+                    "dataset '%s': %s layout with %d filters; saw tables store datasets "
+                    "contiguously, unfiltered",
+                    name, lay == H5D_CONTIGUOUS ? "contiguous" : layout_name(lay), nfil);
+    if (nattr < 0 || nattr > MAX_DSET_ATTRS)
+        return fail(L, SAW_E_HDF5, "dataset '%s': %d attributes, more than the %d allowed", name,
+                    nattr, MAX_DSET_ATTRS);
+    double want = (double)np * (double)es;
+    if (np < 0 || (double)got != want)
+        return fail(L, SAW_E_HDF5,
+                    "dataset '%s': %llu bytes of values stored for %lld points of %zu bytes: "
+                    "never written or cut short",
+                    name, (unsigned long long)got, (long long)np, es);
+    if (off == HADDR_UNDEF || off < SAW_TABLE_USERBLOCK || off > L->len || got > L->len - off)
+        return fail(L, SAW_E_HDF5, "dataset '%s': its %llu bytes of values lie outside the file",
+                    name, (unsigned long long)got);
+    return SAW_OK;
+}
+
+/* Open a dataset, check rank/shape/class and storage; returns the id or sets err. */
 static hid_t open_dataset(loader *L, const char *name, int rank, const hsize_t *dims,
                           H5T_class_t want)
 {
@@ -343,14 +804,18 @@ static hid_t open_dataset(loader *L, const char *name, int rank, const hsize_t *
                           (unsigned long long)dims[0], (unsigned long long)dims[1],
                           (unsigned long long)dims[2], (unsigned long long)dims[3]);
         else
-            saw_error_set(L->err, SAW_E_HDF5, "%s: dataset '%s': rank %d, expected %d%s",
-                          L->path, name, r, rank, rank == 1 ? " with at least one point" : "");
+            saw_error_set(L->err, SAW_E_HDF5, "%s: dataset '%s': rank %d, expected %d%s", L->path,
+                          name, r, rank, rank == 1 ? " with at least one point" : "");
         H5Dclose(d);
         return -1;
     }
     if (cls != want) {
         saw_error_set(L->err, SAW_E_HDF5, "%s: dataset '%s': expected %s values", L->path, name,
                       want == H5T_FLOAT ? "floating-point" : "integer");
+        H5Dclose(d);
+        return -1;
+    }
+    if (check_storage(L, d, name) != SAW_OK) {
         H5Dclose(d);
         return -1;
     }
@@ -373,6 +838,7 @@ static int detect_uniform(const double *v, int n, double *inv_h)
     return 1;
 }
 
+/* Read the axes (their values are checked with the grid by saw_table_check_grid). */
 static int load_axes(loader *L)
 {
     saw_table *t = L->t;
@@ -386,39 +852,36 @@ static int load_axes(loader *L)
         hsize_t n = 0;
         H5Sget_simple_extent_dims(sp, &n, NULL);
         H5Sclose(sp);
-        if (n > (1u << 20))
-            return saw_error_set(L->err, SAW_E_HDF5, "%s: axis '%s': %llu points, too many",
-                                 L->path, nm, (unsigned long long)n);
+        if (n > SAW_TABLE_AXIS_MAX)
+            return saw_error_set(L->err, SAW_E_HDF5, "%s: axis '%s': %llu points, more than %d",
+                                 L->path, nm, (unsigned long long)n, SAW_TABLE_AXIS_MAX);
         t->n[a] = (int)n;
         t->ax[a] = malloc(n * sizeof(double));
         if (!t->ax[a])
             return saw_error_set(L->err, SAW_E_NOMEM, "%s: out of memory", L->path);
         if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, t->ax[a]) < 0)
-            return saw_error_set(L->err, SAW_E_HDF5, "%s: cannot read axis '%s': %s", L->path,
-                                 nm, h5_reason(L->why));
+            return saw_error_set(L->err, SAW_E_HDF5, "%s: cannot read axis '%s': %s", L->path, nm,
+                                 h5_reason(L->why));
         if (H5DSis_scale(d) <= 0) {
             H5Eclear2(H5E_DEFAULT);
             return saw_error_set(L->err, SAW_E_HDF5, "%s: axis '%s' is not a dimension scale",
                                  L->path, nm);
         }
-        const double *v = t->ax[a];
-        for (int i = 0; i < (int)n; i++) {
-            if (!isfinite(v[i]))
-                return saw_error_set(L->err, SAW_E_HDF5, "%s: axis '%s'[%d]: not finite",
-                                     L->path, nm, i);
-            if (i > 0 && !(v[i] > v[i - 1]))
-                return saw_error_set(L->err, SAW_E_HDF5,
-                                     "%s: axis '%s': not strictly increasing at index %d "
-                                     "(%.17g after %.17g)",
-                                     L->path, nm, i, v[i], v[i - 1]);
-        }
-        t->x0[a] = v[0];
-        t->uniform[a] = detect_uniform(v, (int)n, &t->inv_h[a]);
-        t->ncell[a] = n > 1 ? (int)n - 1 : 1;
-        t->ai[a] = (axis_info){v, v[0], v[n - 1], t->inv_h[a], (int)n, t->ncell[a],
-                               t->uniform[a]};
     }
     return SAW_OK;
+}
+
+/* Interpolation data of the (checked) axes. */
+static void index_axes(saw_table *t)
+{
+    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+        const double *v = t->ax[a];
+        int n = t->n[a];
+        t->x0[a] = v[0];
+        t->uniform[a] = detect_uniform(v, n, &t->inv_h[a]);
+        t->ncell[a] = n > 1 ? n - 1 : 1;
+        t->ai[a] = (axis_info){v, v[0], v[n - 1], t->inv_h[a], n, t->ncell[a], t->uniform[a]};
+    }
 }
 
 static int check_scales(loader *L, hid_t d, const char *name)
@@ -434,6 +897,21 @@ static int check_scales(loader *L, hid_t d, const char *name)
     return SAW_OK;
 }
 
+/* Open, check and read one 4-D dataset into buf (mem_type elements). */
+static int read_4d(loader *L, const char *name, const hsize_t dims[4], H5T_class_t cls,
+                   hid_t mem_type, void *buf)
+{
+    hid_t d = open_dataset(L, name, 4, dims, cls);
+    if (d < 0)
+        return L->err->code;
+    int rc = check_scales(L, d, name);
+    if (rc == SAW_OK && H5Dread(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+        rc = saw_error_set(L->err, SAW_E_HDF5, "%s: cannot read dataset '%s': %s", L->path, name,
+                           h5_reason(L->why));
+    H5Dclose(d);
+    return rc;
+}
+
 static int load_grid_data(loader *L)
 {
     saw_table *t = L->t;
@@ -443,8 +921,13 @@ static int load_grid_data(loader *L)
         dims[a] = (hsize_t)t->n[a];
         nn *= (size_t)t->n[a];
     }
-    if (nn > ((size_t)1 << 28))
-        return saw_error_set(L->err, SAW_E_HDF5, "%s: %zu grid nodes, too many", L->path, nn);
+    /* Every value must be stored in the file (checked per dataset before it is read), so a
+     * grid whose values cannot fit in it is refused before anything is allocated for them. */
+    if (value_bytes((double)nn) > (double)L->len)
+        return saw_error_set(L->err, SAW_E_HDF5,
+                             "%s: grid of %zu nodes needs %.0f bytes of values, more than the "
+                             "file's %zu bytes",
+                             L->path, nn, value_bytes((double)nn), L->len);
     t->nodes = nn;
     /* Records are 144 B; the whole array is tens of MB for the default grid: ask for
      * transparent huge pages so a random query's 16 corners cost fewer TLB misses. */
@@ -467,92 +950,84 @@ static int load_grid_data(loader *L)
         free(col);
         return saw_error_set(L->err, SAW_E_NOMEM, "%s: out of memory (%zu nodes)", L->path, nn);
     }
-
-    int rc = SAW_OK;
-    const char *int_names[2] = {"status", "iterations"};
-    int32_t *int_dst[2] = {t->status, t->iterations};
-    for (int k = 0; k < 2 && rc == SAW_OK; k++) {
-        hid_t d = open_dataset(L, int_names[k], 4, dims, H5T_INTEGER);
-        if (d < 0) {
-            rc = L->err->code;
-            break;
-        }
-        rc = check_scales(L, d, int_names[k]);
-        if (rc == SAW_OK &&
-            H5Dread(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, int_dst[k]) < 0)
-            rc = saw_error_set(L->err, SAW_E_HDF5, "%s: cannot read dataset '%s': %s", L->path,
-                               int_names[k], h5_reason(L->why));
-        H5Dclose(d);
-    }
-    for (size_t i = 0; rc == SAW_OK && i < nn; i++) {
-        if (t->status[i] < 0 || t->status[i] > 3)
-            rc = saw_error_set(L->err, SAW_E_HDF5,
-                               "%s: dataset 'status' at node %zu: %d is not a status code "
-                               "(0 converged .. 3 stalled)",
-                               L->path, i, (int)t->status[i]);
-        else if (t->iterations[i] < 0)
-            rc = saw_error_set(L->err, SAW_E_HDF5, "%s: dataset 'iterations' at node %zu: %d < 0",
-                               L->path, i, (int)t->iterations[i]);
-    }
-
+    int rc = read_4d(L, "status", dims, H5T_INTEGER, H5T_NATIVE_INT32, t->status);
+    if (rc == SAW_OK)
+        rc = read_4d(L, "iterations", dims, H5T_INTEGER, H5T_NATIVE_INT32, t->iterations);
     for (int k = 0; k < SAW_TABLE_NOUT && rc == SAW_OK; k++) {
-        const char *nm = columns[k].name;
-        hid_t d = open_dataset(L, nm, 4, dims, H5T_FLOAT);
-        if (d < 0) {
-            rc = L->err->code;
-            break;
-        }
-        rc = check_scales(L, d, nm);
-        if (rc == SAW_OK && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) < 0)
-            rc = saw_error_set(L->err, SAW_E_HDF5, "%s: cannot read dataset '%s': %s", L->path,
-                               nm, h5_reason(L->why));
-        H5Dclose(d);
-        for (size_t i = 0; rc == SAW_OK && i < nn; i++) {
-            if (t->status[i] != 0) {
-                t->data[i * SAW_TABLE_NOUT + (size_t)k] = NAN; /* the BADCELL invariant */
-                continue;
-            }
-            if (!isfinite(col[i])) {
-                size_t r = i;
-                int iv = (int)(r % (size_t)t->n[3]);
-                r /= (size_t)t->n[3];
-                int ia = (int)(r % (size_t)t->n[2]);
-                r /= (size_t)t->n[2];
-                int il = (int)(r % (size_t)t->n[1]);
-                int it = (int)(r / (size_t)t->n[1]);
-                rc = saw_error_set(L->err, SAW_E_HDF5,
-                                   "%s: dataset '%s' at tef %g, lef %g, alpha %g deg, V %g m/s: "
-                                   "%g but status says converged",
-                                   L->path, nm, t->ax[0][it], t->ax[1][il], t->ax[2][ia],
-                                   t->ax[3][iv], col[i]);
-                break;
-            }
-            t->data[i * SAW_TABLE_NOUT + (size_t)k] = col[i];
-        }
+        rc = read_4d(L, columns[k].name, dims, H5T_FLOAT, H5T_NATIVE_DOUBLE, col);
+        /* Every output of a non-converged node is NaN: the BADCELL invariant. */
+        for (size_t i = 0; rc == SAW_OK && i < nn; i++)
+            t->data[i * SAW_TABLE_NOUT + (size_t)k] = t->status[i] == 0 ? col[i] : NAN;
     }
     free(col);
+    if (rc == SAW_OK) {
+        const double *ax[SAW_TABLE_NAXES] = {t->ax[0], t->ax[1], t->ax[2], t->ax[3]};
+        rc = saw_table_check_nodes(L->path, t->n, ax, t->data, t->status, t->iterations, L->err);
+    }
     return rc;
+}
+
+static const attr *find_attr(const saw_table *t, const char *name)
+{
+    for (int i = 0; i < t->nattrs; i++)
+        if (!strcmp(t->attrs[i].name, name))
+            return &t->attrs[i];
+    return NULL;
+}
+
+/* schema_version: reported as what it is when it is not this build's integer. */
+static int check_schema(loader *L)
+{
+    const attr *a = find_attr(L->t, "schema_version");
+    if (!a || a->str)
+        return saw_error_set(L->err, SAW_E_HDF5,
+                             "%s: not a saw table: no numeric root attribute 'schema_version'",
+                             L->path);
+    if (a->num != floor(a->num))
+        return saw_error_set(L->err, SAW_E_HDF5,
+                             "%s: root attribute 'schema_version' = %.17g is not an integer "
+                             "(this build reads schema %d)",
+                             L->path, a->num, SAW_TABLE_SCHEMA_VERSION);
+    if (a->num != SAW_TABLE_SCHEMA_VERSION)
+        return saw_error_set(L->err, SAW_E_HDF5,
+                             "%s: table schema version %.17g is not known (this build reads %d)",
+                             L->path, a->num, SAW_TABLE_SCHEMA_VERSION);
+    return SAW_OK;
+}
+
+/* The aircraft constants, present as numbers (their values: saw_table_check_grid). */
+static int load_consts(loader *L, saw_table_consts *c)
+{
+    static const char *const names[5] = {"S_m2", "b_m", "Ixx_kgm2", "rho_kg_m3", "mass_kg"};
+    double *dst[5] = {&c->S_m2, &c->b_m, &c->Ixx_kgm2, &c->rho_kg_m3, &c->mass_kg};
+    for (int i = 0; i < 5; i++) {
+        const attr *a = find_attr(L->t, names[i]);
+        if (!a || a->str)
+            return saw_error_set(L->err, SAW_E_HDF5,
+                                 "%s: root attribute '%s' %s: a saw table records the aircraft "
+                                 "constants of its derived columns as numbers",
+                                 L->path, names[i], a ? "is a string" : "missing");
+        *dst[i] = a->num;
+    }
+    return SAW_OK;
 }
 
 static int load_body(loader *L, const saw_table_load_options *o)
 {
     saw_table *t = L->t;
     saw_error *err = L->err;
-    if (H5Aiterate2(L->file, H5_INDEX_NAME, H5_ITER_INC, NULL, read_attr, L) < 0 || L->failed) {
+    int rc = check_root(L);
+    if (rc != SAW_OK)
+        return rc;
+    hsize_t idx = 0;
+    if (H5Aiterate2(L->file, H5_INDEX_NAME, H5_ITER_INC, &idx, read_attr, L) < 0 || L->failed) {
         if (!L->failed)
-            return saw_error_set(err, SAW_E_HDF5, "%s: cannot read root attributes: %s",
-                                 L->path, h5_reason(L->why));
+            return saw_error_set(err, SAW_E_HDF5, "%s: cannot read root attributes: %s", L->path,
+                                 h5_reason(L->why));
         return err->code;
     }
-    double ver = saw_table_attr_num(t, "schema_version");
-    if (isnan(ver))
-        return saw_error_set(err, SAW_E_HDF5,
-                             "%s: not a saw table: no numeric root attribute 'schema_version'",
-                             L->path);
-    if (ver != SAW_TABLE_SCHEMA_VERSION)
-        return saw_error_set(err, SAW_E_HDF5,
-                             "%s: table schema version %g is not known (this build reads %d)",
-                             L->path, ver, SAW_TABLE_SCHEMA_VERSION);
+    if ((rc = check_schema(L)) != SAW_OK)
+        return rc;
     if (o && o->config_sha256) {
         const char *h = saw_table_attr(t, "config_sha256");
         if (!h)
@@ -566,10 +1041,14 @@ static int load_body(loader *L, const saw_table_load_options *o)
                                  "tables)",
                                  L->path);
     }
-    int rc = load_axes(L);
-    if (rc == SAW_OK)
-        rc = load_grid_data(L);
-    if (rc != SAW_OK)
+    saw_table_consts c;
+    if ((rc = load_consts(L, &c)) != SAW_OK || (rc = load_axes(L)) != SAW_OK)
+        return rc;
+    const double *ax[SAW_TABLE_NAXES] = {t->ax[0], t->ax[1], t->ax[2], t->ax[3]};
+    if ((rc = saw_table_check_grid(L->path, t->n, ax, &c, err)) != SAW_OK)
+        return rc;
+    index_axes(t);
+    if ((rc = load_grid_data(L)) != SAW_OK)
         return rc;
 
     /* Corner offsets: constant strides of the node-major layout. An axis with a single
@@ -578,47 +1057,35 @@ static int load_body(loader *L, const saw_table_load_options *o)
     long sa = t->n[2] > 1 ? (long)t->n[3] : 0;
     long sl = t->n[1] > 1 ? (long)t->n[2] * t->n[3] : 0;
     long st = t->n[0] > 1 ? (long)t->n[1] * t->n[2] * t->n[3] : 0;
-    for (int c = 0; c < 16; c++)
-        t->off[c] = (((c >> 3) & 1) * st + ((c >> 2) & 1) * sl + ((c >> 1) & 1) * sa +
-                     (c & 1) * sv) *
-                    SAW_TABLE_NOUT;
+    for (int k = 0; k < 16; k++)
+        t->off[k] =
+            (((k >> 3) & 1) * st + ((k >> 2) & 1) * sl + ((k >> 1) & 1) * sa + (k & 1) * sv) *
+            SAW_TABLE_NOUT;
     return SAW_OK;
 }
 
 static void pick_kernel(saw_table *t);
 
-int saw_table_load(saw_table **out, const char *path, const saw_table_load_options *o,
-                   saw_error *err)
+/* Parse the verified image with HDF5 (the core driver reads our buffer in place, so what
+ * HDF5 parses is exactly what was checked: the file cannot change in between). */
+static int load_image(saw_table **out, const char *path, unsigned char *img, size_t len,
+                      const saw_table_load_options *o, saw_error *err)
 {
-    *out = NULL;
-    struct stat st;
-    if (stat(path, &st) != 0)
-        return saw_error_set(err, SAW_E_IO, "%s: cannot open table: %s", path, strerror(errno));
-    if (!S_ISREG(st.st_mode))
-        return saw_error_set(err, SAW_E_IO, "%s: not a regular file", path);
-
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* failures become messages, not stack prints */
     loader L;
     memset(&L, 0, sizeof L);
     L.path = path;
+    L.len = len;
     L.err = err;
-    L.file = -1;
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         L.axis[a] = -1;
-    htri_t is = H5Fis_hdf5(path);
-    if (is <= 0) {
-        H5Eclear2(H5E_DEFAULT);
-        return saw_error_set(err, SAW_E_HDF5,
-                             "%s: not an HDF5 file (foreign, truncated or corrupt; %lld bytes)",
-                             path, (long long)st.st_size);
-    }
-    L.file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    L.file =
+        H5LTopen_file_image(img, len, H5LT_FILE_IMAGE_DONT_COPY | H5LT_FILE_IMAGE_DONT_RELEASE);
     if (L.file < 0)
-        return saw_error_set(err, SAW_E_HDF5, "%s: cannot open as HDF5 (truncated or corrupt?): %s",
-                             path, h5_reason(L.why));
+        return saw_error_set(err, SAW_E_HDF5, "%s: cannot open as HDF5 (corrupt?): %s", path,
+                             h5_reason(L.why));
     L.t = calloc(1, sizeof *L.t);
-    int rc = L.t ? load_body(&L, o)
-                 : saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", path);
+    int rc = L.t ? load_body(&L, o) : saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", path);
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         if (L.axis[a] >= 0)
             H5Dclose(L.axis[a]);
@@ -631,6 +1098,22 @@ int saw_table_load(saw_table **out, const char *path, const saw_table_load_optio
     pick_kernel(L.t);
     *out = L.t;
     return SAW_OK;
+}
+
+int saw_table_load(saw_table **out, const char *path, const saw_table_load_options *o,
+                   saw_error *err)
+{
+    *out = NULL;
+    char *img = NULL;
+    size_t len = 0;
+    int rc = saw_io_read(path, SAW_IO_TABLE_MAX, 0, &img, &len, err);
+    if (rc != SAW_OK)
+        return rc;
+    rc = check_integrity(path, (const unsigned char *)img, len, err);
+    if (rc == SAW_OK)
+        rc = load_image(out, path, (unsigned char *)img, len, o, err);
+    free(img);
+    return rc;
 }
 
 /* ---------------------------------------------------------------------------------------
@@ -697,52 +1180,54 @@ typedef double v2d __attribute__((vector_size(16)));
 #define LD(v, p) memcpy(&(v), (p), sizeof(v))
 #define ST(p, v) memcpy((p), &(v), sizeof(v))
 
-#define CORNER_SUM_8(base, off, w, out)                                                       \
-    do {                                                                                      \
-        v8d e0, e1, o0, o1, x0, x1;                                                           \
-        v2d e2, o2, x2;                                                                       \
-        const double *r_ = (base) + (off)[0];                                                 \
-        LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                          \
-        e0 = (w)[0] * x0, e1 = (w)[0] * x1, e2 = (w)[0] * x2;                                 \
-        r_ = (base) + (off)[1];                                                               \
-        LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                          \
-        o0 = (w)[1] * x0, o1 = (w)[1] * x1, o2 = (w)[1] * x2;                                 \
-        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2) {                          \
-            r_ = (base) + (off)[c_];                                                          \
-            LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                      \
-            e0 += (w)[c_] * x0, e1 += (w)[c_] * x1, e2 += (w)[c_] * x2;                       \
-            r_ = (base) + (off)[c_ + 1];                                                      \
-            LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                      \
-            o0 += (w)[c_ + 1] * x0, o1 += (w)[c_ + 1] * x1, o2 += (w)[c_ + 1] * x2;           \
-        }                                                                                     \
-        e0 += o0, e1 += o1, e2 += o2;                                                         \
-        ST((out), e0), ST((out) + 8, e1), ST((out) + 16, e2);                                 \
+#define CORNER_SUM_8(base, off, w, out)                                                            \
+    do {                                                                                           \
+        v8d e0, e1, o0, o1, x0, x1;                                                                \
+        v2d e2, o2, x2;                                                                            \
+        const double *r_ = (base) + (off)[0];                                                      \
+        LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                               \
+        e0 = (w)[0] * x0, e1 = (w)[0] * x1, e2 = (w)[0] * x2;                                      \
+        r_ = (base) + (off)[1];                                                                    \
+        LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                               \
+        o0 = (w)[1] * x0, o1 = (w)[1] * x1, o2 = (w)[1] * x2;                                      \
+        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2)                                 \
+        {                                                                                          \
+            r_ = (base) + (off)[c_];                                                               \
+            LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                           \
+            e0 += (w)[c_] * x0, e1 += (w)[c_] * x1, e2 += (w)[c_] * x2;                            \
+            r_ = (base) + (off)[c_ + 1];                                                           \
+            LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                           \
+            o0 += (w)[c_ + 1] * x0, o1 += (w)[c_ + 1] * x1, o2 += (w)[c_ + 1] * x2;                \
+        }                                                                                          \
+        e0 += o0, e1 += o1, e2 += o2;                                                              \
+        ST((out), e0), ST((out) + 8, e1), ST((out) + 16, e2);                                      \
     } while (0)
 
-#define CORNER_SUM_4(base, off, w, out)                                                       \
-    do {                                                                                      \
-        v4d e0, e1, e2, e3, o0, o1, o2, o3, x0, x1, x2, x3;                                   \
-        v2d e4, o4, x4;                                                                       \
-        const double *r_ = (base) + (off)[0];                                                 \
-        LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);         \
-        e0 = (w)[0] * x0, e1 = (w)[0] * x1, e2 = (w)[0] * x2, e3 = (w)[0] * x3;               \
-        e4 = (w)[0] * x4;                                                                     \
-        r_ = (base) + (off)[1];                                                               \
-        LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);         \
-        o0 = (w)[1] * x0, o1 = (w)[1] * x1, o2 = (w)[1] * x2, o3 = (w)[1] * x3;               \
-        o4 = (w)[1] * x4;                                                                     \
-        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2) {                          \
-            double we = (w)[c_], wo = (w)[c_ + 1];                                            \
-            r_ = (base) + (off)[c_];                                                          \
-            LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);     \
-            e0 += we * x0, e1 += we * x1, e2 += we * x2, e3 += we * x3, e4 += we * x4;        \
-            r_ = (base) + (off)[c_ + 1];                                                      \
-            LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);     \
-            o0 += wo * x0, o1 += wo * x1, o2 += wo * x2, o3 += wo * x3, o4 += wo * x4;        \
-        }                                                                                     \
-        e0 += o0, e1 += o1, e2 += o2, e3 += o3, e4 += o4;                                     \
-        ST((out), e0), ST((out) + 4, e1), ST((out) + 8, e2), ST((out) + 12, e3);              \
-        ST((out) + 16, e4);                                                                   \
+#define CORNER_SUM_4(base, off, w, out)                                                            \
+    do {                                                                                           \
+        v4d e0, e1, e2, e3, o0, o1, o2, o3, x0, x1, x2, x3;                                        \
+        v2d e4, o4, x4;                                                                            \
+        const double *r_ = (base) + (off)[0];                                                      \
+        LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);              \
+        e0 = (w)[0] * x0, e1 = (w)[0] * x1, e2 = (w)[0] * x2, e3 = (w)[0] * x3;                    \
+        e4 = (w)[0] * x4;                                                                          \
+        r_ = (base) + (off)[1];                                                                    \
+        LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);              \
+        o0 = (w)[1] * x0, o1 = (w)[1] * x1, o2 = (w)[1] * x2, o3 = (w)[1] * x3;                    \
+        o4 = (w)[1] * x4;                                                                          \
+        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2)                                 \
+        {                                                                                          \
+            double we = (w)[c_], wo = (w)[c_ + 1];                                                 \
+            r_ = (base) + (off)[c_];                                                               \
+            LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);          \
+            e0 += we * x0, e1 += we * x1, e2 += we * x2, e3 += we * x3, e4 += we * x4;             \
+            r_ = (base) + (off)[c_ + 1];                                                           \
+            LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);          \
+            o0 += wo * x0, o1 += wo * x1, o2 += wo * x2, o3 += wo * x3, o4 += wo * x4;             \
+        }                                                                                          \
+        e0 += o0, e1 += o1, e2 += o2, e3 += o3, e4 += o4;                                          \
+        ST((out), e0), ST((out) + 4, e1), ST((out) + 8, e2), ST((out) + 12, e3);                   \
+        ST((out) + 16, e4);                                                                        \
     } while (0)
 
 /* Everything of a query but the corner sum: range test, clamping, brackets, weights. Fills
@@ -750,8 +1235,8 @@ typedef double v2d __attribute__((vector_size(16)));
  * (SAW_E_DOMAIN, out set to NaN). *flags gets the clamp bits. */
 static inline __attribute__((always_inline)) long locate(const saw_table *t, saw_table_cursor *c,
                                                          const double x[SAW_TABLE_NAXES],
-                                                         double out[SAW_TABLE_NOUT],
-                                                         double w[16], int *flags)
+                                                         double out[SAW_TABLE_NOUT], double w[16],
+                                                         int *flags)
 {
     int cell[SAW_TABLE_NAXES];
     double tt[SAW_TABLE_NAXES];
@@ -830,13 +1315,13 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
 #else
 #define INTERP_ATTR
 #endif
-#define INTERP_BODY(KERNEL)                                                                   \
-    double w[16];                                                                             \
-    int flags;                                                                                \
-    long base = locate(t, c, x, out, w, &flags);                                              \
-    if (base < 0)                                                                             \
-        return (int)base;                                                                     \
-    KERNEL(t->data + base, t->off, w, out);                                                   \
+#define INTERP_BODY(KERNEL)                                                                        \
+    double w[16];                                                                                  \
+    int flags;                                                                                     \
+    long base = locate(t, c, x, out, w, &flags);                                                   \
+    if (base < 0)                                                                                  \
+        return (int)base;                                                                          \
+    KERNEL(t->data + base, t->off, w, out);                                                        \
     return finish(c, out, flags)
 
 INTERP_ATTR static int interp_generic(const saw_table *t, saw_table_cursor *c, const double *x,
@@ -847,15 +1332,14 @@ INTERP_ATTR static int interp_generic(const saw_table *t, saw_table_cursor *c, c
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define SAW_TABLE_X86 1
-INTERP_ATTR __attribute__((target("avx2"))) static int interp_avx2(const saw_table *t, saw_table_cursor *c,
-                                                       const double *x, double *out)
+INTERP_ATTR __attribute__((target("avx2"))) static int
+interp_avx2(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
 {
     INTERP_BODY(CORNER_SUM_4);
 }
 
-INTERP_ATTR __attribute__((target("avx512f"))) static int interp_avx512(const saw_table *t,
-                                                            saw_table_cursor *c,
-                                                            const double *x, double *out)
+INTERP_ATTR __attribute__((target("avx512f"))) static int
+interp_avx512(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
 {
     INTERP_BODY(CORNER_SUM_8);
 }
@@ -883,7 +1367,10 @@ int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW
     return t->interp(t, c, x, out);
 }
 
-const char *saw_table_kernel(const saw_table *t) { return t->kernel_name; }
+const char *saw_table_kernel(const saw_table *t)
+{
+    return t->kernel_name;
+}
 
 int saw_table_set_kernel(saw_table *t, const char *name, saw_error *err)
 {

@@ -3,7 +3,8 @@
  * the validating loader, and fast multilinear interpolation over TEF x LEF x alpha x V
  * (DESIGN.md §6-§7).
  *
- * File layout (schema version SAW_TABLE_SCHEMA_VERSION): root group holds
+ * File layout (schema version SAW_TABLE_SCHEMA_VERSION; docs/tables.md): a 512-byte HDF5 user
+ * block holding the integrity header (below), then the HDF5 file, whose root group holds
  *  - axes tef_deg, lef_deg, alpha_deg, speed_m_s: 1-D double datasets, HDF5 dimension
  *    scales (H5DSset_scale) with a `units` attribute;
  *  - one 4-D dataset per output, dims [tef][lef][alpha][speed] (C order, speed fastest),
@@ -27,28 +28,28 @@
 
 #include "saw/error.h"
 
-#define SAW_TABLE_SCHEMA_VERSION 1
+#define SAW_TABLE_SCHEMA_VERSION 2
 
 /* Interpolated outputs, in node-record order. */
 enum {
-    SAW_T_LIFT = 0,      /* lift            [N]        semi-wing lift */
-    SAW_T_M,             /* rolling_moment  [N m]      semi-wing M about body x at root */
-    SAW_T_PITCH,         /* pitching_moment [N m]      + nose up */
-    SAW_T_TIP_W,         /* tip_deflection  [m]        + up */
-    SAW_T_TIP_TWIST,     /* tip_twist       [deg]      streamwise, + nose up */
-    SAW_T_DM_DTEF,       /* dM_dtef         [N m/rad] */
-    SAW_T_DM_DLEF,       /* dM_dlef         [N m/rad] */
-    SAW_T_DM_DP,         /* dM_dp           [N m s/rad] */
-    SAW_T_DLIFT_DALPHA,  /* dlift_dalpha    [N/rad] */
-    SAW_T_DM_DALPHA,     /* dM_dalpha       [N m/rad] */
-    SAW_T_DLIFT_DTEF,    /* dlift_dtef      [N/rad] */
-    SAW_T_DLIFT_DLEF,    /* dlift_dlef      [N/rad] */
-    SAW_T_L_DTEF,        /* L_dtef          [1/s^2]   Table I, antisymmetric TE */
-    SAW_T_L_DLEF,        /* L_dlef          [1/s^2]   Table I, antisymmetric LE */
-    SAW_T_L_P,           /* L_p             [1/s]     Table I roll damping */
-    SAW_T_CL_DTEF,       /* Cl_dtef         [1/rad] */
-    SAW_T_CL_DLEF,       /* Cl_dlef         [1/rad] */
-    SAW_T_CL_P,          /* Cl_p            [1/rad]   per p b / (2V) */
+    SAW_T_LIFT = 0,     /* lift            [N]        semi-wing lift */
+    SAW_T_M,            /* rolling_moment  [N m]      semi-wing M about body x at root */
+    SAW_T_PITCH,        /* pitching_moment [N m]      + nose up */
+    SAW_T_TIP_W,        /* tip_deflection  [m]        + up */
+    SAW_T_TIP_TWIST,    /* tip_twist       [deg]      streamwise, + nose up */
+    SAW_T_DM_DTEF,      /* dM_dtef         [N m/rad] */
+    SAW_T_DM_DLEF,      /* dM_dlef         [N m/rad] */
+    SAW_T_DM_DP,        /* dM_dp           [N m s/rad] */
+    SAW_T_DLIFT_DALPHA, /* dlift_dalpha    [N/rad] */
+    SAW_T_DM_DALPHA,    /* dM_dalpha       [N m/rad] */
+    SAW_T_DLIFT_DTEF,   /* dlift_dtef      [N/rad] */
+    SAW_T_DLIFT_DLEF,   /* dlift_dlef      [N/rad] */
+    SAW_T_L_DTEF,       /* L_dtef          [1/s^2]   Table I, antisymmetric TE */
+    SAW_T_L_DLEF,       /* L_dlef          [1/s^2]   Table I, antisymmetric LE */
+    SAW_T_L_P,          /* L_p             [1/s]     Table I roll damping */
+    SAW_T_CL_DTEF,      /* Cl_dtef         [1/rad] */
+    SAW_T_CL_DLEF,      /* Cl_dlef         [1/rad] */
+    SAW_T_CL_P,         /* Cl_p            [1/rad]   per p b / (2V) */
     SAW_TABLE_NOUT
 };
 
@@ -70,8 +71,11 @@ typedef struct saw_table_load_options {
     const char *config_sha256; /* if non-NULL: refuse a table whose hash differs (stale) */
 } saw_table_load_options;
 
-/* Load and validate. Refuses missing, truncated, corrupt, foreign or stale files with the
- * path and the reason. */
+/* Load and validate (docs/tables.md "What the loader checks"). The file is read whole by
+ * plain I/O (a regular file of at most SAW_IO_TABLE_MAX bytes), its integrity header and
+ * SHA-256 checked, and only then parsed by HDF5, from those verified bytes in memory. Refuses
+ * missing, truncated, corrupt, altered, foreign, structurally unsafe (links, external or
+ * unwritten storage, filters), non-physical or stale files with the path and the reason. */
 int saw_table_load(saw_table **out, const char *path, const saw_table_load_options *o,
                    saw_error *err);
 void saw_table_free(saw_table *t);
@@ -84,7 +88,7 @@ int saw_table_load_for_config(saw_table **out, const char *path, const char *con
 
 int saw_table_axis_len(const saw_table *t, int axis);
 const double *saw_table_axis(const saw_table *t, int axis);
-const double *saw_table_data(const saw_table *t);   /* node-major, SAW_TABLE_NOUT per node */
+const double *saw_table_data(const saw_table *t);    /* node-major, SAW_TABLE_NOUT per node */
 const int32_t *saw_table_status(const saw_table *t); /* per node, SAW_AERO_* codes */
 const int32_t *saw_table_iterations(const saw_table *t);
 /* Root string attribute (config_text, config_sha256, generator_version, ...) or NULL. */
@@ -94,10 +98,10 @@ double saw_table_attr_num(const saw_table *t, const char *name);
 
 /* Caller-owned interpolation cursor: remembered cell per axis plus counters. */
 typedef struct saw_table_cursor {
-    int cell[SAW_TABLE_NAXES];       /* last lower breakpoint index per axis */
-    int refuse;                      /* 0: clamp out-of-range queries and count; 1: refuse */
+    int cell[SAW_TABLE_NAXES];         /* last lower breakpoint index per axis */
+    int refuse;                        /* 0: clamp out-of-range queries and count; 1: refuse */
     uint64_t clamped[SAW_TABLE_NAXES]; /* how many queries were clamped on each axis */
-    uint64_t bad_cells;              /* queries touching a non-converged corner */
+    uint64_t bad_cells;                /* queries touching a non-converged corner */
     uint64_t queries;
 } saw_table_cursor;
 
@@ -105,7 +109,7 @@ void saw_table_cursor_init(saw_table_cursor *c, int refuse);
 
 /* Flags returned by saw_table_interp (>= 0) */
 #define SAW_TABLE_CLAMPED(axis) (1 << (axis)) /* query was clamped on that axis */
-#define SAW_TABLE_BADCELL (1 << 8)            /* some corner not converged: out is NaN */
+#define SAW_TABLE_BADCELL       (1 << 8)      /* some corner not converged: out is NaN */
 
 /* Multilinear interpolation of all outputs at x = {tef_deg, lef_deg, alpha_deg, speed}.
  * Returns flags >= 0, or SAW_E_DOMAIN if refusing and x is outside the grid (or NaN).
@@ -114,6 +118,53 @@ int saw_table_interp(const saw_table *t, saw_table_cursor *c, const double x[SAW
                      double out[SAW_TABLE_NOUT]);
 
 /* Added by the table module (declarations only appended below this line). */
+
+/* ---- Integrity (docs/tables.md "Integrity") -------------------------------------------
+ * A table file begins with an HDF5 user block of SAW_TABLE_USERBLOCK bytes (HDF5 readers
+ * find the superblock after it and skip it) holding, in ASCII,
+ *   "saw table\n" "schema <SAW_TABLE_SCHEMA_VERSION>\n" "sha256 <64 lowercase hex>\n"
+ * and then zero bytes to its end. The digest is the SHA-256 of every byte of the file except
+ * the 64 hex digits themselves (the header text and the zero padding included), so no
+ * change anywhere in the file goes unnoticed. A checksum, not a signature: it detects
+ * corruption; whoever can write the file can stamp it. */
+#define SAW_TABLE_USERBLOCK 512
+
+/* Stamp a complete table image buf[0..len) (HDF5 file written with a SAW_TABLE_USERBLOCK
+ * user block): write the header and the digest of the rest into buf[0..SAW_TABLE_USERBLOCK).
+ * Returns SAW_OK, or SAW_E_INVAL if len is too short to be a table. */
+int saw_table_stamp(unsigned char *buf, size_t len, saw_error *err);
+
+/* ---- The validity checks shared by the writer and the loader ---------------------------
+ * The writer runs them before it computes or writes anything and the loader after reading,
+ * so the generator cannot write a table that the runtime would refuse. */
+
+/* The aircraft constants of the derived columns (root attributes of the same names). */
+typedef struct saw_table_consts {
+    double S_m2;      /* [m^2] reference wing area */
+    double b_m;       /* [m] reference span */
+    double Ixx_kgm2;  /* [kg m^2] roll inertia */
+    double rho_kg_m3; /* [kg/m^3] air density */
+    double mass_kg;   /* [kg] aircraft mass */
+} saw_table_consts;
+
+/* Largest axis and grid a table may have: a table must fit in SAW_IO_TABLE_MAX bytes. */
+#define SAW_TABLE_AXIS_MAX (1 << 20)
+
+/* The grid and constants: every axis 1..SAW_TABLE_AXIS_MAX finite, strictly increasing
+ * breakpoints; the whole table small enough for the loader; every constant finite and > 0
+ * (a normal number); every speed > 0 with the dynamic-pressure scale 1/2 rho V^2 S b of the
+ * Cl columns within [1e-100, 1e100] N m. where (file or config name) starts the message.
+ * Returns SAW_OK or SAW_E_INVAL. */
+int saw_table_check_grid(const char *where, const int n[SAW_TABLE_NAXES],
+                         const double *const v[SAW_TABLE_NAXES], const saw_table_consts *c,
+                         saw_error *err);
+
+/* The node values (node-major records as in saw_table_data): status 0..3, iterations >= 0,
+ * every output finite at a converged node; the message names the output and the grid point.
+ * Returns SAW_OK or SAW_E_INVAL. */
+int saw_table_check_nodes(const char *where, const int n[SAW_TABLE_NAXES],
+                          const double *const v[SAW_TABLE_NAXES], const double *data,
+                          const int32_t *status, const int32_t *iterations, saw_error *err);
 
 /* Units of the axes, in the order of SAW_AX_* ("deg", "deg", "deg", "m/s"). */
 extern const char *const saw_table_axis_units[SAW_TABLE_NAXES];
