@@ -55,7 +55,7 @@ BENCHES := $(patsubst tests/%.c,$(BUILD)/tests/%,$(BENCH_SRC))
 all: $(RT_LIB) $(GEN_LIB) $(PROGS)
 
 help:
-	@echo "make all | test | asan | bench | run | tables | install PREFIX=... | clean"
+	@echo "make all | test | asan | bench | run | tables | mutate | fuzz | valgrind | install PREFIX=... | clean"
 
 $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -143,6 +143,36 @@ fuzz-bins: $(addprefix $(BUILD)/fuzz_,$(FUZZ_TARGETS))
 
 $(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(GEN_LIB) $(RT_LIB)
 	$(CC) $(CFLAGS) -fsanitize=fuzzer -o $@ $< $(GEN_LIB) $(RT_LIB) $(LDFLAGS) $(LDLIBS)
+
+# ---- mutation test of the table loader (tests/mutate_table.c, docs/tables.md) ------------
+# `make mutate [MUTATIONS=10000] [MUTATE_SEED=1] [MUTATE_EVERY=5]`: seeded single-byte and
+# single-bit mutations, anywhere in the file, of a real table (a saw-gen sweep of
+# tests/fuzz/tiny.ini): each one loaded by saw_table_load, and every MUTATE_EVERY-th also run
+# through saw-sim info or lookup (in turn, killed after 5 s); then MUTATIONS / 20 mutations of
+# tables/default.h5 through the loader. Everything is built with AddressSanitizer + UBSan
+# into build/asan. Fails on any mutation that is accepted, crashes, hangs, prints a sanitizer
+# report, changes the file or is refused without one line naming it.
+MUTATIONS    ?= 10000
+MUTATE_SEED  ?= 1
+MUTATE_EVERY ?= 5
+MUTATE_ENV   := ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+                OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
+.PHONY: mutate
+mutate: all tables/default.h5
+	$(MAKE) BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
+	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined" \
+	  build/asan/saw-sim build/asan/tests/mutate_table
+	@mkdir -p build/mutate
+	build/saw-gen sweep --config tests/fuzz/tiny.ini -o build/mutate/tiny.h5 --quiet
+	$(MUTATE_ENV) build/asan/tests/mutate_table --table build/mutate/tiny.h5 --count $(MUTATIONS) \
+	  --seed $(MUTATE_SEED) --saw-sim build/asan/saw-sim --every $(MUTATE_EVERY)
+	$(MUTATE_ENV) build/asan/tests/mutate_table --table tables/default.h5 \
+	  --count $$(( $(MUTATIONS) / 20 )) --seed $(MUTATE_SEED)
+
+# The mutation driver is a plain program (no Criterion).
+$(BUILD)/tests/mutate_table: $(BUILD)/obj/tests/mutate_table.o $(GEN_LIB) $(RT_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(LDFLAGS) -o $@ $< $(GEN_LIB) $(RT_LIB) $(LDLIBS)
 
 # Valgrind needs an uninstrumented build; Criterion's workers are followed into.
 valgrind:

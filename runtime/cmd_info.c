@@ -13,19 +13,69 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: saw-sim info TABLE.h5 [--config FILE] [--json]\n"
-            "\n"
-            "Load and validate a table and describe it: axes (points, range, spacing, units),\n"
-            "outputs (units, description), provenance attributes, aircraft constants, and how\n"
-            "many points converged, did not converge, diverged or stalled.\n"
-            "\n"
-            "  -c, --config FILE  refuse the table if it was not generated from this config\n"
-            "                     (its canonical SHA-256 differs: stale)\n"
-            "      --json         one JSON object on stdout\n"
-            "  -h, --help         this help\n"
-            "\n"
-            "Exit status: 0 ok, 2 bad usage, or a table/config that cannot be used.\n");
+    fprintf(f, "usage: saw-sim info TABLE.h5 [--config FILE] [--json]\n"
+               "\n"
+               "Load and validate a table and describe it: axes (points, range, spacing, units),\n"
+               "outputs (units, description), provenance attributes, aircraft constants, and how\n"
+               "many points converged, did not converge, diverged or stalled.\n"
+               "\n"
+               "  -c, --config FILE  refuse the table if it was not generated from this config\n"
+               "                     (its canonical SHA-256 differs: stale)\n"
+               "      --json         one JSON object on stdout\n"
+               "  -h, --help         this help\n"
+               "\n"
+               "Exit status: 0 ok, 2 bad usage, or a table/config that cannot be used.\n");
+}
+
+/* Length of the valid UTF-8 sequence at s that is printable (not a C1 control U+0080..
+ * U+009F), or 0: overlong forms, surrogates and code points past U+10FFFF are invalid. */
+static int utf8_printable(const unsigned char *s)
+{
+    unsigned c = s[0], cp;
+    int n;
+    if (c >= 0xc2 && c <= 0xdf)
+        n = 2, cp = c & 0x1f;
+    else if (c >= 0xe0 && c <= 0xef)
+        n = 3, cp = c & 0x0f;
+    else if (c >= 0xf0 && c <= 0xf4)
+        n = 4, cp = c & 0x07;
+    else
+        return 0;
+    for (int i = 1; i < n; i++) {
+        if ((s[i] & 0xc0) != 0x80)
+            return 0;
+        cp = cp << 6 | (s[i] & 0x3f);
+    }
+    static const unsigned min[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < min[n] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff) || cp <= 0x9f)
+        return 0;
+    return n;
+}
+
+/* Print text read from the table so that it cannot drive the terminal (ANSI escape
+ * sequences, title changes, erased lines): control characters, backslashes and bytes that
+ * are not printable UTF-8 are written as \n, \t, \\ or \xNN. */
+static void put_clean(FILE *f, const char *text)
+{
+    for (const unsigned char *s = (const unsigned char *)text; *s;) {
+        int n = *s >= 0x80 ? utf8_printable(s) : 0;
+        if (n > 0) {
+            fwrite(s, 1, (size_t)n, f);
+            s += n;
+            continue;
+        }
+        if (*s == '\\')
+            fputs("\\\\", f);
+        else if (*s == '\n')
+            fputs("\\n", f);
+        else if (*s == '\t')
+            fputs("\\t", f);
+        else if (*s < 0x20 || *s >= 0x7f)
+            fprintf(f, "\\x%02x", *s);
+        else
+            fputc(*s, f);
+        s++;
+    }
 }
 
 static const char *const status_names[4] = {"converged", "not_converged", "diverged", "stalled"};
@@ -63,9 +113,10 @@ int saw_sim_cmd_info(int argc, char **argv)
     saw_error err;
     saw_error_clear(&err);
     saw_table *t = NULL;
-    if (saw_table_load_for_config(&t, path, config, &err) != SAW_OK) {
+    int rc = saw_table_load_for_config(&t, path, config, &err);
+    if (rc != SAW_OK) {
         fprintf(stderr, "saw-sim info: %s\n", err.msg);
-        return 2;
+        return rc == SAW_E_NOMEM ? 1 : 2; /* a table that cannot be used is bad input */
     }
 
     long nn = saw_table_nodes(t), count[4] = {0, 0, 0, 0};
@@ -81,10 +132,9 @@ int saw_sim_cmd_info(int argc, char **argv)
         it_sum += its[i];
     }
     const saw_table_column *cols = saw_table_columns();
-    const char *provenance[] = {"generator_version", "created_utc",  "config_sha256",
-                                "solver_method",     "solver_tol",   "solver_max_iter",
-                                "solver_panels",     "warm_start",   "threads",
-                                "wall_time_s"};
+    const char *provenance[] = {
+        "generator_version", "created_utc",   "config_sha256", "solver_method", "solver_tol",
+        "solver_max_iter",   "solver_panels", "warm_start",    "threads",       "wall_time_s"};
     const char *aircraft[] = {"S_m2", "b_m", "Ixx_kgm2", "rho_kg_m3", "mass_kg"};
     const int nprov = (int)(sizeof provenance / sizeof provenance[0]);
     const int nair = (int)(sizeof aircraft / sizeof aircraft[0]);
@@ -118,12 +168,14 @@ int saw_sim_cmd_info(int argc, char **argv)
         printf("], \"status\": {");
         for (int s = 0; s < 4; s++)
             printf("%s\"%s\": %ld", s ? ", " : "", status_names[s], count[s]);
-        printf("}, \"iterations\": {\"min\": %ld, \"mean\": %.6g, \"max\": %ld}",
-               it_min, nn ? it_sum / (double)nn : 0.0, it_max);
+        printf("}, \"iterations\": {\"min\": %ld, \"mean\": %.6g, \"max\": %ld}", it_min,
+               nn ? it_sum / (double)nn : 0.0, it_max);
         printf(", \"attributes\": {");
         for (int i = 0; i < saw_table_attr_count(t); i++) {
             const char *nm = saw_table_attr_name(t, i);
-            printf("%s\"%s\": ", i ? ", " : "", nm);
+            printf("%s", i ? ", " : "");
+            saw_cli_json_str(stdout, nm); /* names come from the file: escaped too */
+            printf(": ");
             const char *s = saw_table_attr(t, nm);
             if (s)
                 saw_cli_json_str(stdout, s);
@@ -132,31 +184,37 @@ int saw_sim_cmd_info(int argc, char **argv)
         }
         printf("}}\n");
     } else {
-        printf("table %s (schema %d, %ld nodes)\n\naxes:\n", path, SAW_TABLE_SCHEMA_VERSION, nn);
+        printf("table ");
+        put_clean(stdout, path);
+        printf(" (schema %d, %ld nodes)\n\naxes:\n", SAW_TABLE_SCHEMA_VERSION, nn);
         for (int a = 0; a < SAW_TABLE_NAXES; a++) {
             const double *v = saw_table_axis(t, a);
             int n = saw_table_axis_len(t, a);
             char name[32];
             snprintf(name, sizeof name, "grid_%s", saw_table_axis_names[a]);
             const char *spec = saw_table_attr(t, name);
-            printf("  %-10s %4d points  %g .. %g %-4s %-12s %s\n", saw_table_axis_names[a], n,
-                   v[0], v[n - 1], saw_table_axis_units[a],
-                   saw_table_axis_uniform(t, a) ? "uniform" : "non-uniform", spec ? spec : "");
+            printf("  %-10s %4d points  %g .. %g %-4s %-12s ", saw_table_axis_names[a], n, v[0],
+                   v[n - 1], saw_table_axis_units[a],
+                   saw_table_axis_uniform(t, a) ? "uniform" : "non-uniform");
+            put_clean(stdout, spec ? spec : "");
+            putchar('\n');
         }
         printf("\noutputs (per node, in this order):\n");
         for (int k = 0; k < SAW_TABLE_NOUT; k++)
             printf("  %-16s [%s] %s\n", cols[k].name, cols[k].units, cols[k].description);
-        printf("\nstatus: %ld converged, %ld not converged, %ld diverged, %ld stalled\n",
-               count[0], count[1], count[2], count[3]);
-        printf("iterations: min %ld, mean %.2f, max %ld\n", it_min,
-               nn ? it_sum / (double)nn : 0.0, it_max);
+        printf("\nstatus: %ld converged, %ld not converged, %ld diverged, %ld stalled\n", count[0],
+               count[1], count[2], count[3]);
+        printf("iterations: min %ld, mean %.2f, max %ld\n", it_min, nn ? it_sum / (double)nn : 0.0,
+               it_max);
         printf("\nprovenance:\n");
         for (int i = 0; i < nprov; i++) {
             const char *s = saw_table_attr(t, provenance[i]);
             double x = saw_table_attr_num(t, provenance[i]);
-            if (s)
-                printf("  %-18s %s\n", provenance[i], s);
-            else if (!isnan(x))
+            if (s) {
+                printf("  %-18s ", provenance[i]);
+                put_clean(stdout, s);
+                putchar('\n');
+            } else if (!isnan(x))
                 printf("  %-18s %.10g\n", provenance[i], x);
         }
         const char *text = saw_table_attr(t, "config_text");

@@ -337,10 +337,18 @@ static int check_integrity(const char *path, const unsigned char *b, size_t len,
                                  path, q - (const char *)b, SAW_TABLE_USERBLOCK);
     char hex[DIGEST_HEX + 1];
     digest_without(b, len, (size_t)(p - (const char *)b), hex);
-    if (memcmp(hex, p, DIGEST_HEX) != 0)
+    if (memcmp(hex, p, DIGEST_HEX) != 0) {
+        const unsigned char *s = b + SAW_TABLE_USERBLOCK;
+        uint64_t eof = s[8] <= 1 ? le64(s + (s[8] == 0 ? 24 : 28) + 16) : len;
+        if (memcmp(s, h5_signature, sizeof h5_signature) == 0 && eof != len)
+            return saw_error_set(err, SAW_E_HDF5,
+                                 "%s: truncated or extended: its HDF5 superblock records %llu "
+                                 "bytes, the file has %zu; regenerate with saw-gen sweep",
+                                 path, (unsigned long long)eof, len);
         return refuse_file(path, err,
                            "content does not match its SHA-256 digest (corrupted or altered "
                            "after it was written)");
+    }
     return check_superblock(path, b, len, err);
 }
 
@@ -475,7 +483,7 @@ enum {
     MAX_LINKS = 64,         /* links in the root group */
     MAX_ROOT_ATTRS = 64,    /* root attributes */
     MAX_DSET_ATTRS = 32,    /* attributes of one dataset */
-    MAX_ATTR_BYTES = 65536, /* stored bytes of one attribute */
+    MAX_ATTR_BYTES = 16384, /* stored bytes of one attribute (but config_text) */
     MAX_NAME = 255,         /* bytes of an attribute name */
     MAX_STRING = 4096       /* bytes of a string attribute other than config_text */
 };
@@ -523,7 +531,8 @@ static const char *h5_reason(char buf[160])
 
 typedef struct loader {
     const char *path;
-    size_t len; /* [bytes] the verified file image */
+    const unsigned char *img; /* the verified file image, as HDF5 parses it */
+    size_t len;               /* [bytes] its length */
     hid_t file;
     hid_t axis[SAW_TABLE_NAXES];
     saw_table *t;
@@ -577,6 +586,187 @@ static int fail(loader *L, int code, const char *fmt, ...)
     va_end(ap);
     L->failed = 1;
     return saw_error_set(L->err, code, "%s: %s", L->path, msg);
+}
+
+/* ---------------------------------------------------------------------------------------
+ * Variable-length attribute values, bounded before HDF5 reads them
+ *
+ * HDF5 1.10 sizes (and zeroes) the buffer of a variable-length value -- a string attribute,
+ * a dimension list -- from the length recorded beside it in the attribute, trusting it: one
+ * edited length turned a 16-byte string attribute into a 3.75 GiB allocation (7.8 GB
+ * resident), and a recorded length shorter than the global-heap object it points at makes
+ * H5HG_read write past the buffer. So before an object's attributes are read (by the loader
+ * or by the dimension-scale calls), the loader walks the object's header in the verified
+ * image itself -- version 1, the format saw-gen writes -- and checks every variable-length
+ * element of every attribute: its length within the limit, equal to the size of the heap
+ * object it points at, and that object inside the file. (File format: HDF5 File Format
+ * Specification version 2.0, sections III.C "Global Heap", IV.A.1.a "Version 1 Object
+ * Header Prefix", IV.A.2.c/d/m/q.)
+ * ------------------------------------------------------------------------------------- */
+enum { OH_MAX_CHUNKS = 256, OH_MAX_MESSAGES = 4096 };
+
+static uint32_t le16(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8;
+}
+static uint32_t le32(const unsigned char *p)
+{
+    return le16(p) | le16(p + 2) << 16;
+}
+static size_t pad8(size_t n)
+{
+    return (n + 7) & ~(size_t)7;
+}
+
+/* Is [at, at + n) (relative to the HDF5 base address) inside the image? Then *p points at it. */
+static int in_image(const loader *L, uint64_t at, uint64_t n, const unsigned char **p)
+{
+    uint64_t abs = at + SAW_TABLE_USERBLOCK;
+    if (at >= L->len || abs > L->len || n > L->len - abs)
+        return 0;
+    *p = L->img + abs;
+    return 1;
+}
+
+/* The heap object a variable-length element points at must exist, inside the file, with
+ * exactly the element's recorded size. */
+static int check_heap_object(loader *L, const char *what, uint64_t addr, uint32_t idx,
+                             uint64_t bytes)
+{
+    const unsigned char *h;
+    if (!in_image(L, addr, 16, &h) || memcmp(h, "GCOL", 4) != 0 || h[4] != 1)
+        return fail(L, SAW_E_HDF5, "%s: a variable-length value points outside the global heap",
+                    what);
+    uint64_t size = le64(h + 8);
+    if (size < 16 || !in_image(L, addr, size, &h))
+        return fail(L, SAW_E_HDF5, "%s: a global heap collection runs past the end of the file",
+                    what);
+    for (uint64_t at = 16; at + 16 <= size;) {
+        uint32_t oidx = le16(h + at);
+        uint64_t osize = le64(h + at + 8);
+        if (oidx == 0 || osize > size - at - 16) /* free space, or nothing after it */
+            break;
+        if (oidx == idx) {
+            if (osize != bytes)
+                return fail(L, SAW_E_HDF5,
+                            "%s: a variable-length value records %llu bytes but its heap "
+                            "object holds %llu",
+                            what, (unsigned long long)bytes, (unsigned long long)osize);
+            return SAW_OK;
+        }
+        at += 16 + pad8(osize);
+    }
+    return fail(L, SAW_E_HDF5, "%s: a variable-length value points at no heap object", what);
+}
+
+/* Elements of the dataspace message ds[0..n) (version 1 or 2); -1 if malformed. */
+static int64_t space_points(const unsigned char *ds, size_t n)
+{
+    if (n < 8 || (ds[0] != 1 && ds[0] != 2) || ds[1] > 32)
+        return -1;
+    int rank = ds[1];
+    size_t dims_at = ds[0] == 1 ? 8 : 4;
+    if (ds[0] == 2 && ds[3] == 2)
+        return 0; /* null dataspace */
+    if (dims_at + 8 * (size_t)rank > n)
+        return -1;
+    int64_t np = 1;
+    for (int k = 0; k < rank; k++) {
+        uint64_t d = le64(ds + dims_at + 8 * (size_t)k);
+        if (d > (uint64_t)INT32_MAX || np > INT32_MAX / (int64_t)(d ? d : 1))
+            return -1;
+        np *= (int64_t)d;
+    }
+    return np;
+}
+
+/* One attribute message body b[0..n): if its type is variable-length, bound and check every
+ * element. Version 1 messages only (saw-gen writes no other). */
+static int check_attr_message(loader *L, const char *obj, const unsigned char *b, size_t n)
+{
+    if (n < 8 || b[0] != 1)
+        return fail(L, SAW_E_HDF5, "%s: attribute message version %d; saw tables use version 1",
+                    obj, n ? b[0] : -1);
+    size_t nlen = le16(b + 2), tlen = le16(b + 4), slen = le16(b + 6);
+    size_t t_at = 8 + pad8(nlen), s_at = t_at + pad8(tlen), d_at = s_at + pad8(slen);
+    if (nlen < 1 || tlen < 8 || d_at > n || b[8 + nlen - 1] != '\0')
+        return fail(L, SAW_E_HDF5, "%s: malformed attribute message", obj);
+    const char *name = (const char *)b + 8;
+    char what[200];
+    snprintf(what, sizeof what, "%s: attribute '%s'", obj, printable(name, L->name));
+    const unsigned char *t = b + t_at;
+    if ((t[0] & 0x0f) != 9) /* not variable-length */
+        return SAW_OK;
+    uint64_t base = (t[1] & 0x0f) == 1 ? 1 : (tlen >= 16 ? le32(t + 8 + 4) : 0);
+    int64_t np = space_points(b + s_at, slen);
+    if (base < 1 || base > 8 || np < 0 || (uint64_t)np > (n - d_at) / 16)
+        return fail(L, SAW_E_HDF5, "%s: malformed variable-length attribute", what);
+    uint64_t limit = strcmp(name, "config_text") == 0 ? SAW_IO_TEXT_MAX : MAX_ATTR_BYTES;
+    uint64_t total = 0;
+    for (int64_t e = 0; e < np; e++) {
+        const unsigned char *v = b + d_at + 16 * (size_t)e;
+        uint64_t bytes = (uint64_t)le32(v) * base;
+        total += bytes;
+        if (total > limit)
+            return fail(L, SAW_E_HDF5,
+                        "%s: variable-length values of %llu bytes, more than the %llu a saw "
+                        "table attribute may hold",
+                        what, (unsigned long long)total, (unsigned long long)limit);
+        int rc = bytes ? check_heap_object(L, what, le64(v + 4), le32(v + 12), bytes) : SAW_OK;
+        if (rc != SAW_OK)
+            return rc;
+    }
+    return SAW_OK;
+}
+
+/* Walk the version-1 object header of obj (named what) at addr: every chunk inside the
+ * file, bounded counts, every attribute message checked. */
+static int walk_header(loader *L, const char *what, haddr_t addr)
+{
+    const unsigned char *h;
+    if (!in_image(L, addr, 16, &h) || h[0] != 1)
+        return fail(L, SAW_E_HDF5, "%s: object header not in the format saw tables use (version 1)",
+                    what);
+    uint64_t at[OH_MAX_CHUNKS], size[OH_MAX_CHUNKS];
+    int nchunks = 1;
+    unsigned nmsg = le16(h + 2), seen = 0;
+    at[0] = addr + 16;
+    size[0] = le32(h + 8);
+    for (int c = 0; c < nchunks; c++) {
+        const unsigned char *p;
+        if (!in_image(L, at[c], size[c], &p))
+            return fail(L, SAW_E_HDF5, "%s: object header runs past the end of the file", what);
+        for (uint64_t off = 0; off + 8 <= size[c];) {
+            unsigned type = le16(p + off), len = le16(p + off + 2), flags = p[off + 4];
+            const unsigned char *body = p + off + 8;
+            if (len > size[c] - off - 8 || ++seen > nmsg || seen > OH_MAX_MESSAGES)
+                return fail(L, SAW_E_HDF5, "%s: malformed object header", what);
+            int rc = SAW_OK;
+            if (type == 0x10) { /* continuation: the next chunk */
+                if (len < 16 || nchunks == OH_MAX_CHUNKS)
+                    return fail(L, SAW_E_HDF5, "%s: malformed object header", what);
+                at[nchunks] = le64(body);
+                size[nchunks++] = le64(body + 8);
+            } else if (type == 0x0c) {
+                rc = flags & 2 ? fail(L, SAW_E_HDF5, "%s: shared attribute message", what)
+                               : check_attr_message(L, what, body, len);
+            }
+            if (rc != SAW_OK)
+                return rc;
+            off += 8 + (uint64_t)len;
+        }
+    }
+    return SAW_OK;
+}
+
+/* The header of an open object (root group or dataset). */
+static int walk_object(loader *L, hid_t obj, const char *what)
+{
+    H5O_info_t oi;
+    if (H5Oget_info2(obj, &oi, H5O_INFO_BASIC) < 0)
+        return fail(L, SAW_E_HDF5, "%s: cannot read its object header: %s", what,
+                    h5_reason(L->why));
+    return walk_header(L, what, oi.addr);
 }
 
 /* Read one scalar string attribute into a malloc'ed string (NULL with L->err set). Fixed
@@ -700,6 +890,9 @@ static int check_root(loader *L)
         return fail(L, SAW_E_HDF5,
                     "root group has %llu attributes, more than the %d a saw table may have",
                     (unsigned long long)oi.num_attrs, MAX_ROOT_ATTRS);
+    int rc = walk_object(L, L->file, "root group");
+    if (rc != SAW_OK)
+        return rc;
     hsize_t idx = 0;
     if (H5Literate(L->file, H5_INDEX_NAME, H5_ITER_INC, &idx, check_link, L) < 0 || L->failed)
         return L->failed ? L->err->code
@@ -762,7 +955,9 @@ static int check_storage(loader *L, hid_t d, const char *name)
     if (off == HADDR_UNDEF || off < SAW_TABLE_USERBLOCK || off > L->len || got > L->len - off)
         return fail(L, SAW_E_HDF5, "dataset '%s': its %llu bytes of values lie outside the file",
                     name, (unsigned long long)got);
-    return SAW_OK;
+    char what[64];
+    snprintf(what, sizeof what, "dataset '%s'", name);
+    return walk_object(L, d, what);
 }
 
 /* Open a dataset, check rank/shape/class and storage; returns the id or sets err. */
@@ -1066,6 +1261,72 @@ static int load_body(loader *L, const saw_table_load_options *o)
 
 static void pick_kernel(saw_table *t);
 
+/* File-image callbacks that let the core driver use the caller's buffer in place: no copy,
+ * no allocation, nothing freed (the loader owns and frees the buffer), read-only (no
+ * resize). H5LTopen_file_image does the same but leaks 72 bytes per open in HDF5 1.10. */
+typedef struct image {
+    void *buf;
+    size_t len;
+} image;
+
+static void *image_malloc(size_t size, H5FD_file_image_op_t op, void *udata)
+{
+    (void)op;
+    const image *im = udata;
+    return size == im->len ? im->buf : NULL;
+}
+
+static void *image_memcpy(void *dst, const void *src, size_t size, H5FD_file_image_op_t op,
+                          void *udata)
+{
+    (void)size, (void)op, (void)udata;
+    return dst == src ? dst : NULL; /* every "copy" is of the one buffer onto itself */
+}
+
+static void *image_realloc(void *ptr, size_t size, H5FD_file_image_op_t op, void *udata)
+{
+    (void)ptr, (void)size, (void)op, (void)udata;
+    return NULL;
+}
+
+static herr_t image_free(void *ptr, H5FD_file_image_op_t op, void *udata)
+{
+    (void)ptr, (void)op, (void)udata;
+    return 0;
+}
+
+static void *image_udata_copy(void *udata)
+{
+    return udata;
+}
+static herr_t image_udata_free(void *udata)
+{
+    (void)udata;
+    return 0;
+}
+
+/* Open the verified bytes read-only with the core driver. */
+static hid_t open_image(image *im)
+{
+    H5FD_file_image_callbacks_t cb = {image_malloc,
+                                      image_memcpy,
+                                      image_realloc,
+                                      image_free,
+                                      image_udata_copy,
+                                      image_udata_free,
+                                      im};
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
+    char name[64]; /* an identifier only: unique while the image is open */
+    snprintf(name, sizeof name, "saw-table-image-%p", im->buf);
+    if (fapl >= 0 && H5Pset_fapl_core(fapl, 1 << 16, 0) >= 0 &&
+        H5Pset_file_image_callbacks(fapl, &cb) >= 0 &&
+        H5Pset_file_image(fapl, im->buf, im->len) >= 0)
+        f = H5Fopen(name, H5F_ACC_RDONLY, fapl);
+    if (fapl >= 0)
+        H5Pclose(fapl);
+    return f;
+}
+
 /* Parse the verified image with HDF5 (the core driver reads our buffer in place, so what
  * HDF5 parses is exactly what was checked: the file cannot change in between). */
 static int load_image(saw_table **out, const char *path, unsigned char *img, size_t len,
@@ -1075,12 +1336,13 @@ static int load_image(saw_table **out, const char *path, unsigned char *img, siz
     loader L;
     memset(&L, 0, sizeof L);
     L.path = path;
+    L.img = img;
     L.len = len;
     L.err = err;
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         L.axis[a] = -1;
-    L.file =
-        H5LTopen_file_image(img, len, H5LT_FILE_IMAGE_DONT_COPY | H5LT_FILE_IMAGE_DONT_RELEASE);
+    image im = {img, len};
+    L.file = open_image(&im);
     if (L.file < 0)
         return saw_error_set(err, SAW_E_HDF5, "%s: cannot open as HDF5 (corrupt?): %s", path,
                              h5_reason(L.why));

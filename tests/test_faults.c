@@ -534,6 +534,7 @@ Test(faults, validate_sigterm_mid_run) { validate_signal(SIGTERM); }
 #include "saw/scenario.h"
 #include "saw/sim.h"
 #include "saw/table.h"
+#include "table_restamp.h"
 
 /* text with the first line starting "key" (after optional blanks) replaced by
  * "key = value"; the line number in *line. */
@@ -704,6 +705,7 @@ Test(faults, nan_or_inf_at_a_converged_node_of_a_table_refused_with_dataset)
             cr_assert(fp && fwrite(b.data, 1, b.n, fp) == b.n && fclose(fp) == 0);
             free(b.data);
             poke(in_dir("bad.h5"), sets[s], 1, vals[v]);
+            cr_assert_eq(restamp(in_dir("bad.h5")), 0); /* past the digest, to the value check */
             saw_table *t = NULL;
             saw_error e = {0};
             int rc = saw_table_load(&t, in_dir("bad.h5"), NULL, &e);

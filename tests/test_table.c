@@ -1,5 +1,8 @@
 /* test_table.c -- the table loader and multilinear interpolation (runtime/table.c), on
- * synthetic tables written by the generator's writer (saw_sweep_write). */
+ * synthetic tables written by the generator's writer (saw_sweep_write); the integrity
+ * header and the structural refusals of docs/tables.md, each with the one line it prints;
+ * a short mutation test of a real table (tests/mutate.h; `make mutate` runs the long one);
+ * h5dump and h5py on a written table. */
 #include <criterion/criterion.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>
@@ -9,10 +12,14 @@
 #include <string.h>
 #include <unistd.h>
 #include <dirent.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
+#include "mutate.h"
+#include "saw/io.h"
 #include "saw/sweep.h"
 #include "saw/table.h"
+#include "table_restamp.h"
 
 /* A scratch folder per test process. */
 static char dir[256];
@@ -39,6 +46,29 @@ static const char *pathf(const char *name)
     k = (k + 1) & 3;
     snprintf(p[k], sizeof p[k], "%s/%s", dir, name);
     return p[k];
+}
+
+/* The whole file (caller frees). */
+static unsigned char *file_bytes(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    cr_assert_not_null(f, "%s", path);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *b = malloc((size_t)n + 1);
+    cr_assert_eq(fread(b, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    *len = (size_t)n;
+    return b;
+}
+
+static void put_bytes(const char *path, const unsigned char *b, size_t len)
+{
+    FILE *f = fopen(path, "wb");
+    cr_assert_not_null(f, "%s", path);
+    cr_assert_eq(fwrite(b, 1, len, f), len);
+    cr_assert_eq(fclose(f), 0);
 }
 
 /* Axes: TE uniform, LE uniform (2 points), alpha NON-uniform, V uniform. */
@@ -262,8 +292,8 @@ Test(table, agrees_with_independent_interpolator)
         cr_assert_eq(saw_table_interp(t, &fresh, x, out2), 0);
         for (int k = 0; k < SAW_TABLE_NOUT; k++) {
             double r = ref_interp(data, &g, x, k);
-            cr_assert_lt(fabs(out[k] - r), 1e-14 * 16, "q %d k %d: %.17g vs %.17g", q, k,
-                         out[k], r);
+            cr_assert_lt(fabs(out[k] - r), 1e-14 * 16, "q %d k %d: %.17g vs %.17g", q, k, out[k],
+                         r);
             cr_assert_eq(out[k], out2[k], "cursor history changed the result");
         }
     }
@@ -301,8 +331,8 @@ Test(table, kernels_agree)
             for (int a = 0; a < 4; a++)
                 xc[a] = fmin(fmax(x[a], g.v[a][0]), g.v[a][g.n[a] - 1]);
             for (int k = 0; k < SAW_TABLE_NOUT; k++)
-                cr_assert_lt(fabs(out[k] - ref_interp(data, &g, xc, k)), 1e-14 * 16,
-                             "%s q %d k %d", names[n], q, k);
+                cr_assert_lt(fabs(out[k] - ref_interp(data, &g, xc, k)), 1e-14 * 16, "%s q %d k %d",
+                             names[n], q, k);
         }
     }
     saw_error e;
@@ -416,10 +446,11 @@ Test(table, schema_of_written_file)
             cr_assert_gt(H5DSis_attached(d, ax[a], a), 0, "%s dim %u", nm, a);
         H5Dclose(d);
     }
-    const char *root[] = {"schema_version", "generator_version", "config_text", "config_sha256",
-                          "solver_tol", "solver_max_iter", "grid_tef_deg", "grid_lef_deg",
-                          "grid_alpha_deg", "grid_speed_m_s", "created_utc", "threads",
-                          "wall_time_s", "S_m2", "b_m", "Ixx_kgm2", "rho_kg_m3", "mass_kg"};
+    const char *root[] = {
+        "schema_version",  "generator_version", "config_text",  "config_sha256",  "solver_tol",
+        "solver_max_iter", "grid_tef_deg",      "grid_lef_deg", "grid_alpha_deg", "grid_speed_m_s",
+        "created_utc",     "threads",           "wall_time_s",  "S_m2",           "b_m",
+        "Ixx_kgm2",        "rho_kg_m3",         "mass_kg"};
     for (size_t i = 0; i < sizeof root / sizeof root[0]; i++)
         cr_assert_gt(H5Aexists(f, root[i]), 0, "%s", root[i]);
     for (int a = 0; a < 4; a++)
@@ -434,7 +465,7 @@ static int count_tmp(void)
     int n = 0;
     struct dirent *e;
     while ((e = readdir(d)))
-        if (strstr(e->d_name, ".tmp."))
+        if (strstr(e->d_name, ".tmp.") || strncmp(e->d_name, ".saw-tmp-", 9) == 0)
             n++;
     closedir(d);
     return n;
@@ -493,9 +524,10 @@ Test(table, foreign_file_refused)
     fclose(f);
     saw_error e;
     cr_assert_eq(load_err(p, NULL, &e), SAW_E_HDF5);
-    cr_assert(strstr(e.msg, "foreign.h5") && strstr(e.msg, "not an HDF5 file"), "%s", e.msg);
+    cr_assert(strstr(e.msg, "foreign.h5: not a saw table: no 'saw table' integrity header"), "%s",
+              e.msg);
 
-    /* An HDF5 file that is not a saw table. */
+    /* An HDF5 file that is not a saw table: without the header, refused before HDF5 ... */
     const char *q = pathf("other.h5");
     hid_t h = H5Fcreate(q, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     hsize_t n = 3;
@@ -505,6 +537,27 @@ Test(table, foreign_file_refused)
     H5Sclose(s);
     H5Fclose(h);
     cr_assert_eq(load_err(q, NULL, &e), SAW_E_HDF5);
+    cr_assert(strstr(e.msg, "other.h5: an HDF5 file without the saw integrity header") &&
+                  strstr(e.msg, "regenerate with saw-gen sweep"),
+              "%s", e.msg);
+
+    /* ... and with a valid header stamped onto it, by what it lacks. */
+    const char *r = pathf("stamped.h5");
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    H5Pset_userblock(fcpl, SAW_TABLE_USERBLOCK);
+    h = H5Fcreate(r, H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+    s = H5Screate_simple(1, &n, NULL);
+    d = H5Dcreate2(h, "x", H5T_IEEE_F64LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dclose(d);
+    H5Sclose(s);
+    H5Fclose(h);
+    H5Pclose(fcpl);
+    size_t len;
+    unsigned char *b = file_bytes(r, &len);
+    cr_assert_eq(saw_table_stamp(b, len, &e), SAW_OK, "%s", e.msg);
+    put_bytes(r, b, len);
+    free(b);
+    cr_assert_eq(load_err(r, NULL, &e), SAW_E_HDF5);
     cr_assert(strstr(e.msg, "not a saw table") && strstr(e.msg, "schema_version"), "%s", e.msg);
 }
 
@@ -519,7 +572,15 @@ Test(table, truncated_file_refused)
     cr_assert_eq(truncate(p, n / 2), 0);
     saw_error e;
     cr_assert_lt(load_err(p, NULL, &e), 0);
-    cr_assert(strstr(e.msg, "trunc.h5") && strstr(e.msg, "truncated"), "%s", e.msg);
+    char want[160];
+    snprintf(want, sizeof want,
+             "trunc.h5: truncated or extended: its HDF5 superblock records %ld "
+             "bytes, the file has %ld; regenerate with saw-gen sweep",
+             n, n / 2);
+    cr_assert(strstr(e.msg, want), "%s", e.msg);
+    cr_assert_eq(truncate(p, 300), 0); /* inside the integrity header */
+    cr_assert_lt(load_err(p, NULL, &e), 0);
+    cr_assert(strstr(e.msg, "trunc.h5: truncated: 300 bytes"), "%s", e.msg);
 }
 
 Test(table, stale_table_refused)
@@ -536,7 +597,9 @@ Test(table, stale_table_refused)
               "%s", e.msg);
 }
 
-/* Edit a good file with raw HDF5 and expect the loader's reason. */
+/* Edit a good file with raw HDF5, give it a valid digest again (as a deliberate editor
+ * could: the digest detects corruption, it does not authenticate) and expect the loader's
+ * structural reason -- one line naming the file -- with the file left as it was. */
 static void edit_and_expect(const char *name, void (*edit)(hid_t), const char *why)
 {
     const char *p = pathf(name);
@@ -544,10 +607,17 @@ static void edit_and_expect(const char *name, void (*edit)(hid_t), const char *w
     hid_t f = H5Fopen(p, H5F_ACC_RDWR, H5P_DEFAULT);
     cr_assert_geq(f, 0);
     edit(f);
-    H5Fclose(f);
+    cr_assert_geq(H5Fclose(f), 0);
+    cr_assert_eq(restamp(p), 0);
+    size_t len;
+    unsigned char *before = file_bytes(p, &len);
     saw_error e;
     cr_assert_lt(load_err(p, NULL, &e), 0);
     cr_assert(strstr(e.msg, name) && strstr(e.msg, why), "expected '%s' in: %s", why, e.msg);
+    cr_assert_null(strchr(e.msg, '\n'), "%s", e.msg);
+    mutation none = {0, before[0], before[0]};
+    cr_assert(mutate_same(p, before, len, &none), "the loader changed %s", p);
+    free(before);
 }
 
 static void set_version_99(hid_t f)
@@ -557,7 +627,10 @@ static void set_version_99(hid_t f)
     H5Awrite(a, H5T_NATIVE_INT, &v);
     H5Aclose(a);
 }
-static void drop_dataset(hid_t f) { H5Ldelete(f, "dM_dp", H5P_DEFAULT); }
+static void drop_dataset(hid_t f)
+{
+    H5Ldelete(f, "dM_dp", H5P_DEFAULT);
+}
 static void axis_not_increasing(hid_t f)
 {
     hid_t d = H5Dopen2(f, "alpha_deg", H5P_DEFAULT);
@@ -595,14 +668,19 @@ static void wrong_shape(hid_t f)
     H5Ldelete(f, "tip_twist", H5P_DEFAULT);
     hsize_t dims[4] = {5, 2, 6, 3};
     hid_t s = H5Screate_simple(4, dims, NULL);
-    hid_t d = H5Dcreate2(f, "tip_twist", H5T_IEEE_F64LE, s, H5P_DEFAULT, H5P_DEFAULT,
-                         H5P_DEFAULT);
+    hid_t d = H5Dcreate2(f, "tip_twist", H5T_IEEE_F64LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     H5Dclose(d);
     H5Sclose(s);
 }
 
-Test(table, unknown_schema_refused) { edit_and_expect("v99.h5", set_version_99, "schema version 99"); }
-Test(table, missing_dataset_refused) { edit_and_expect("nodp.h5", drop_dataset, "'dM_dp' missing"); }
+Test(table, unknown_schema_refused)
+{
+    edit_and_expect("v99.h5", set_version_99, "schema version 99");
+}
+Test(table, missing_dataset_refused)
+{
+    edit_and_expect("nodp.h5", drop_dataset, "'dM_dp' missing");
+}
 Test(table, axis_not_increasing_refused)
 {
     edit_and_expect("axis.h5", axis_not_increasing, "'alpha_deg': not strictly increasing");
@@ -615,8 +693,507 @@ Test(table, non_finite_converged_value_refused)
 {
     edit_and_expect("nan.h5", nan_in_converged, "'Cl_p' at tef -10, lef -4, alpha 3 deg, V 30 m/s");
 }
-Test(table, bad_status_refused) { edit_and_expect("st.h5", bad_status_code, "not a status code"); }
-Test(table, wrong_shape_refused) { edit_and_expect("shape.h5", wrong_shape, "shape 5x2x6x3"); }
+Test(table, bad_status_refused)
+{
+    edit_and_expect("st.h5", bad_status_code, "not a status code");
+}
+Test(table, wrong_shape_refused)
+{
+    edit_and_expect("shape.h5", wrong_shape, "shape 5x2x6x3");
+}
+
+/* ---- integrity (docs/tables.md "Integrity") ---- */
+
+/* The user block holds the documented header; the digest agrees with an independent
+ * implementation of the documented scheme and with saw_table_stamp. */
+Test(table, integrity_header_layout_and_digest)
+{
+    const char *p = pathf("ub.h5");
+    free(make_table(p, 0, -1, 0));
+    size_t len;
+    unsigned char *b = file_bytes(p, &len);
+    cr_assert_eq(memcmp(b, "saw table\nschema 2\nsha256 ", 26), 0, "%.30s", b);
+    for (int i = 26; i < 90; i++)
+        cr_assert((b[i] >= '0' && b[i] <= '9') || (b[i] >= 'a' && b[i] <= 'f'), "byte %d", i);
+    cr_assert_eq(b[90], '\n');
+    for (int i = 91; i < SAW_TABLE_USERBLOCK; i++)
+        cr_assert_eq(b[i], 0, "padding byte %d", i);
+    cr_assert_eq(memcmp(b + SAW_TABLE_USERBLOCK, "\x89HDF\r\n\x1a\n", 8), 0);
+    cr_assert_eq(restamp(p), 0);
+    size_t len2;
+    unsigned char *c = file_bytes(p, &len2);
+    cr_assert(len2 == len && memcmp(b, c, len) == 0, "restamp changed a fresh table");
+    memset(c, 0xa5, SAW_TABLE_USERBLOCK);
+    saw_error e;
+    cr_assert_eq(saw_table_stamp(c, len, &e), SAW_OK, "%s", e.msg);
+    cr_assert_eq(memcmp(b, c, len), 0, "saw_table_stamp differs from the writer's header");
+    cr_assert_eq(saw_table_stamp(c, 600, &e), SAW_E_INVAL);
+    free(b);
+    free(c);
+}
+
+/* One flipped bit anywhere -- every byte of the user block, every 37th byte after it -- is
+ * refused, with one line naming the file, the file left as it was. */
+Test(table, a_change_anywhere_is_refused_by_the_digest)
+{
+    const char *p = pathf("flip.h5");
+    free(make_table(p, 0, -1, 0));
+    size_t len;
+    unsigned char *b = file_bytes(p, &len);
+    long n = 0;
+    for (size_t at = 0; at < len; at += at < SAW_TABLE_USERBLOCK ? 1 : 37, n++) {
+        mutation m = {at, b[at], (unsigned char)(b[at] ^ (1u << (at % 8)))};
+        cr_assert_eq(mutate_put(p, at, m.now), 0);
+        char why[600];
+        const char *bad = mutate_load(p, b, len, &m, why);
+        cr_assert_null(bad, "bit %zu of byte %zu: %s", at % 8, at, bad);
+        cr_assert_eq(mutate_put(p, at, m.was), 0);
+    }
+    cr_assert_gt(n, 1000);
+    free(b);
+}
+
+/* The reported case: the top mantissa bit of one lift value (358.14 N -> 486.14 N in the
+ * default table) -- a plausible number, and the table is not stale; refused. */
+Test(table, flipped_bit_in_lift_refused_though_not_stale)
+{
+    const char *p = pathf("lift.h5");
+    free(make_table(p, 0, -1, 0));
+    hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t d = H5Dopen2(f, "lift", H5P_DEFAULT);
+    haddr_t off = H5Dget_offset(d);
+    double v[240], w[240];
+    cr_assert_geq(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v), 0);
+    H5Dclose(d);
+    H5Fclose(f);
+    size_t len;
+    unsigned char *b = file_bytes(p, &len);
+    size_t at = (size_t)off + 17 * 8 + 6; /* little endian: byte 6 holds mantissa bits 48-51 */
+    b[at] ^= 0x08;                        /* mantissa bit 51: x -> x + 2^(e-1) */
+    put_bytes(p, b, len);
+    f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
+    d = H5Dopen2(f, "lift", H5P_DEFAULT);
+    cr_assert_geq(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, w), 0);
+    H5Dclose(d);
+    H5Fclose(f);
+    int ex;
+    frexp(v[17], &ex);
+    cr_assert_eq(fabs(w[17] - v[17]), ldexp(1.0, ex - 2), "lift[17] %.17g -> %.17g", v[17], w[17]);
+    saw_error e;
+    cr_assert_eq(load_err(p, HASH, &e), SAW_E_HDF5);
+    cr_assert(strstr(e.msg, "lift.h5: content does not match its SHA-256 digest (corrupted or "
+                            "altered after it was written); regenerate with saw-gen sweep"),
+              "%s", e.msg);
+    free(b);
+}
+
+/* A schema-1 table (no user block): refused before HDF5, with what to do. */
+Test(table, table_without_integrity_header_refused)
+{
+    const char *p = pathf("new.h5"), *q = pathf("old.h5");
+    free(make_table(p, 0, -1, 0));
+    size_t len;
+    unsigned char *b = file_bytes(p, &len);
+    put_bytes(q, b + SAW_TABLE_USERBLOCK, len - SAW_TABLE_USERBLOCK);
+    saw_error e;
+    cr_assert_eq(load_err(q, NULL, &e), SAW_E_HDF5);
+    cr_assert(strstr(e.msg, "old.h5: an HDF5 file without the saw integrity header (a table of "
+                            "schema 1, or not written by saw-gen); regenerate with saw-gen sweep"),
+              "%s", e.msg);
+    free(b);
+}
+
+/* Rewrite bytes [at, at + n) of the file; restamp if asked. */
+static void overwrite(const char *path, size_t at, const char *bytes, size_t n, int stamp)
+{
+    size_t len;
+    unsigned char *b = file_bytes(path, &len);
+    cr_assert_leq(at + n, len);
+    memcpy(b + at, bytes, n);
+    put_bytes(path, b, len);
+    free(b);
+    if (stamp)
+        cr_assert_eq(restamp(path), 0);
+}
+
+static void header_expect(const char *name, size_t at, const char *bytes, int stamp,
+                          const char *why)
+{
+    const char *p = pathf(name);
+    free(make_table(p, 0, -1, 0));
+    overwrite(p, at, bytes, strlen(bytes), stamp);
+    saw_error e;
+    cr_assert_eq(load_err(p, NULL, &e), SAW_E_HDF5);
+    cr_assert(strstr(e.msg, name) && strstr(e.msg, why), "expected '%s' in: %s", why, e.msg);
+}
+
+/* The header is parsed strictly, even when its digest is valid. */
+Test(table, integrity_header_parsed_strictly)
+{
+    header_expect("schema3.h5", 17, "3", 1,
+                  "table schema 3 is not known (this build reads schema 2); regenerate with "
+                  "saw-gen sweep");
+    header_expect("pad.h5", 300, "x", 1,
+                  "integrity header corrupt: byte 300 of the 512-byte user block must be zero");
+    header_expect("upper.h5", 26, "ABCDEF", 0, "the digest must be 64 lowercase hex digits");
+    header_expect("line2.h5", 10, "schemb", 1, "line 2 is not 'schema N'");
+    header_expect("line3.h5", 19, "sha257", 0, "line 3 is not 'sha256' and the digest");
+    header_expect("nl.h5", 90, " ", 1, "no newline after the digest");
+}
+
+/* Bytes appended to a table, digest made valid: the superblock still pins its length. */
+Test(table, superblock_must_match_the_file)
+{
+    const char *p = pathf("longer.h5");
+    free(make_table(p, 0, -1, 0));
+    size_t len;
+    unsigned char *b = file_bytes(p, &len);
+    unsigned char *c = calloc(len + 16, 1);
+    memcpy(c, b, len);
+    put_bytes(p, c, len + 16);
+    cr_assert_eq(restamp(p), 0);
+    saw_error e;
+    cr_assert_eq(load_err(p, NULL, &e), SAW_E_HDF5);
+    char want[200];
+    snprintf(want, sizeof want,
+             "longer.h5: HDF5 superblock records base address 512 and end of file %zu, expected "
+             "512 and the file's %zu bytes",
+             len, len + 16);
+    cr_assert(strstr(e.msg, want), "%s", e.msg);
+    free(b);
+    free(c);
+}
+
+/* ---- structural refusals behind a valid digest ---- */
+
+static void external_link(hid_t f)
+{
+    H5Ldelete(f, "lift", H5P_DEFAULT);
+    cr_assert_geq(H5Lcreate_external("elsewhere.h5", "/lift", f, "lift", H5P_DEFAULT, H5P_DEFAULT),
+                  0);
+}
+static void soft_link(hid_t f)
+{
+    H5Ldelete(f, "lift", H5P_DEFAULT);
+    cr_assert_geq(H5Lcreate_soft("/rolling_moment", f, "lift", H5P_DEFAULT, H5P_DEFAULT), 0);
+}
+Test(table, links_refused)
+{
+    edit_and_expect("elink.h5", external_link,
+                    "'lift' is an external link: a saw table holds only hard links");
+    edit_and_expect("slink.h5", soft_link, "'lift' is a soft link");
+}
+
+/* Replace 'lift' by a dataset of the same shape made with dcpl (values written unless
+ * write is 0). */
+static void replace_lift(hid_t f, hid_t dcpl, int write)
+{
+    H5Ldelete(f, "lift", H5P_DEFAULT);
+    hsize_t dims[4] = {5, 2, 6, 4};
+    hid_t s = H5Screate_simple(4, dims, NULL);
+    hid_t d = H5Dcreate2(f, "lift", H5T_IEEE_F64LE, s, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    cr_assert_geq(d, 0);
+    if (write) {
+        double v[240];
+        for (int i = 0; i < 240; i++)
+            v[i] = i;
+        cr_assert_geq(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v), 0);
+    }
+    H5Dclose(d);
+    H5Sclose(s);
+}
+static char external_target[400];
+static void external_storage(hid_t f)
+{
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    cr_assert_geq(H5Pset_external(dcpl, external_target, 0, 240 * 8), 0);
+    replace_lift(f, dcpl, 0);
+    H5Pclose(dcpl);
+}
+static void never_written(hid_t f)
+{
+    replace_lift(f, H5P_DEFAULT, 0);
+}
+static void chunked_deflate(hid_t f)
+{
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    hsize_t chunk[4] = {5, 2, 6, 4};
+    H5Pset_chunk(dcpl, 4, chunk);
+    H5Pset_deflate(dcpl, 6);
+    replace_lift(f, dcpl, 1);
+    H5Pclose(dcpl);
+}
+static void virtual_lift(hid_t f)
+{
+    hsize_t dims[4] = {5, 2, 6, 4};
+    hid_t vs = H5Screate_simple(4, dims, NULL), ss = H5Screate_simple(4, dims, NULL);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    cr_assert_geq(H5Pset_virtual(dcpl, vs, "elsewhere.h5", "/lift", ss), 0);
+    replace_lift(f, dcpl, 0);
+    H5Pclose(dcpl);
+    H5Sclose(vs);
+    H5Sclose(ss);
+}
+
+/* External raw storage on /dev/zero read as lift = 0 (and was accepted); on a FIFO the
+ * read hung. Both are refused before any value is read. */
+Test(table, external_storage_refused_without_reading_it, .timeout = 30)
+{
+    snprintf(external_target, sizeof external_target, "/dev/zero");
+    edit_and_expect("zero.h5", external_storage,
+                    "dataset 'lift' keeps its values in external files: a saw table holds its "
+                    "values inside the file");
+    snprintf(external_target, sizeof external_target, "%s/fifo", dir);
+    cr_assert_eq(mkfifo(external_target, 0600), 0);
+    edit_and_expect("fifo.h5", external_storage, "dataset 'lift' keeps its values in external");
+}
+
+Test(table, storage_saw_gen_does_not_write_refused)
+{
+    edit_and_expect("unwritten.h5", never_written,
+                    "dataset 'lift': 0 bytes of values stored for 240 points of 8 bytes: never "
+                    "written or cut short");
+    edit_and_expect("chunked.h5", chunked_deflate,
+                    "dataset 'lift': chunked layout with 1 filters; saw tables store datasets "
+                    "contiguously, unfiltered");
+    edit_and_expect("virtual.h5", virtual_lift, "dataset 'lift': virtual layout");
+}
+
+/* A small file declaring a huge grid (datasets never written read as zeros, "converged"):
+ * refused before the values are allocated. */
+static void long_speed_axis(hid_t f)
+{
+    H5Ldelete(f, "speed_m_s", H5P_DEFAULT);
+    hsize_t n = 100000;
+    double *v = malloc(n * sizeof *v);
+    for (hsize_t i = 0; i < n; i++)
+        v[i] = 20 + 0.001 * (double)i;
+    hid_t s = H5Screate_simple(1, &n, NULL);
+    hid_t d = H5Dcreate2(f, "speed_m_s", H5T_IEEE_F64LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    H5DSset_scale(d, "speed_m_s");
+    H5Dclose(d);
+    H5Sclose(s);
+    free(v);
+}
+Test(table, grid_larger_than_its_file_refused_before_allocation)
+{
+    edit_and_expect("huge.h5", long_speed_axis,
+                    "grid of 6000000 nodes needs 912000000 bytes of values, more than the file's");
+}
+
+/* ---- bounded attributes ---- */
+
+static void put_str(hid_t obj, const char *name, const char *v)
+{
+    if (H5Aexists(obj, name) > 0)
+        H5Adelete(obj, name);
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    hid_t s = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, t, s, H5P_DEFAULT, H5P_DEFAULT);
+    cr_assert_geq(a, 0, "%s", name);
+    cr_assert_geq(H5Awrite(a, t, &v), 0);
+    H5Aclose(a);
+    H5Sclose(s);
+    H5Tclose(t);
+}
+static void put_double(hid_t obj, const char *name, double v)
+{
+    if (H5Aexists(obj, name) > 0)
+        H5Adelete(obj, name);
+    hid_t s = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, H5T_IEEE_F64LE, s, H5P_DEFAULT, H5P_DEFAULT);
+    cr_assert_geq(a, 0, "%s", name);
+    cr_assert_geq(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), 0);
+    H5Aclose(a);
+    H5Sclose(s);
+}
+static void many_attributes(hid_t f)
+{
+    char nm[32];
+    hid_t s = H5Screate(H5S_SCALAR);
+    for (int i = 0; i < 2000; i++) {
+        snprintf(nm, sizeof nm, "extra_%05d", i);
+        hid_t a = H5Acreate2(f, nm, H5T_STD_I8LE, s, H5P_DEFAULT, H5P_DEFAULT);
+        cr_assert_geq(a, 0);
+        H5Aclose(a);
+    }
+    H5Sclose(s);
+}
+static void big_fixed_string(hid_t f)
+{
+    size_t n = 40000; /* an object header message holds at most 64 KiB */
+    char *v = malloc(n);
+    memset(v, 'x', n);
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, n);
+    hid_t s = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(f, "big", t, s, H5P_DEFAULT, H5P_DEFAULT);
+    cr_assert_geq(a, 0);
+    H5Awrite(a, t, v);
+    H5Aclose(a);
+    H5Sclose(s);
+    H5Tclose(t);
+    free(v);
+}
+static void string_of(hid_t f, const char *name, size_t n)
+{
+    char *v = malloc(n + 1);
+    memset(v, 'v', n);
+    v[n] = '\0';
+    put_str(f, name, v);
+    free(v);
+}
+static void long_version(hid_t f)
+{
+    string_of(f, "generator_version", 5000);
+}
+static void huge_string(hid_t f)
+{
+    string_of(f, "created_utc", 20000000);
+}
+static void long_config(hid_t f)
+{
+    string_of(f, "config_text", SAW_IO_TEXT_MAX + 1);
+}
+static void long_name(hid_t f)
+{
+    char nm[301];
+    memset(nm, 'n', 300);
+    nm[300] = '\0';
+    put_double(f, nm, 1);
+}
+Test(table, attributes_bounded_before_they_are_read, .timeout = 60)
+{
+    edit_and_expect("many.h5", many_attributes,
+                    "root group has 2021 attributes, more than the 64 a saw table may have");
+    edit_and_expect("big.h5", big_fixed_string,
+                    "root attribute 'big': 3-byte name, 40000 bytes stored: more than a saw "
+                    "table attribute may hold (255, 16384)");
+    edit_and_expect("name.h5", long_name, "300-byte name");
+    /* Variable-length strings: bounded from the header before HDF5 reads (allocates) them. */
+    edit_and_expect("huge.h5", huge_string,
+                    "root group: attribute 'created_utc': variable-length values of 20000000 "
+                    "bytes, more than the 16384 a saw table attribute may hold");
+    edit_and_expect("config.h5", long_config,
+                    "attribute 'config_text': variable-length values of 16777217 bytes, more "
+                    "than the 16777216");
+    edit_and_expect("long.h5", long_version,
+                    "root attribute 'generator_version': a string of 5000 bytes, more than the "
+                    "4096 a saw table attribute may hold");
+}
+
+/* The length recorded beside a variable-length value: HDF5 1.10 allocates (and zeroes) what
+ * it says -- 3.75 GiB for this one -- so it is checked against the heap object first. */
+Test(table, recorded_string_length_checked_before_hdf5_reads_it)
+{
+    const char *p = pathf("vlen.h5");
+    free(make_table(p, 0, -1, 0));
+    size_t len;
+    unsigned char *b = file_bytes(p, &len);
+    const char key[] = "generator_version"; /* value "test": 4 bytes */
+    unsigned char *at = NULL;
+    for (size_t i = 0; !at && i + sizeof key <= len; i++)
+        if (memcmp(b + i, key, sizeof key) == 0)
+            at = b + i;
+    cr_assert_not_null(at);
+    /* version 1 message: name (18 -> 24 bytes), datatype (20 -> 24), dataspace (8), data */
+    unsigned char *v = at + 24 + 24 + 8;
+    cr_assert_eq(memcmp(v, "\x04\0\0\0", 4), 0, "no length 4 at the value");
+    memcpy(v, "\0\0\0\xf0", 4); /* 0xf0000000 */
+    put_bytes(p, b, len);
+    cr_assert_eq(restamp(p), 0);
+    saw_error e;
+    cr_assert_eq(load_err(p, NULL, &e), SAW_E_HDF5);
+    cr_assert(strstr(e.msg, "vlen.h5: root group: attribute 'generator_version': "
+                            "variable-length values of 4026531840 bytes, more than the 16384"),
+              "%s", e.msg);
+    /* Shorter than its heap object: H5HG_read would write past the buffer. */
+    memcpy(v, "\x02\0\0\0", 4);
+    put_bytes(p, b, len);
+    cr_assert_eq(restamp(p), 0);
+    cr_assert_eq(load_err(p, NULL, &e), SAW_E_HDF5);
+    cr_assert(strstr(e.msg, "attribute 'generator_version': a variable-length value records 2 "
+                            "bytes but its heap object holds 4"),
+              "%s", e.msg);
+    free(b);
+}
+
+/* ---- values reported as what they are ---- */
+
+static void schema_not_integer(hid_t f)
+{
+    put_double(f, "schema_version", 1.0000000001);
+}
+Test(table, non_integer_schema_version_reported_as_it_is)
+{
+    edit_and_expect("v1e.h5", schema_not_integer,
+                    "root attribute 'schema_version' = 1.0000000001 is not an integer (this build "
+                    "reads schema 2)");
+}
+
+static void ixx_zero(hid_t f)
+{
+    put_double(f, "Ixx_kgm2", 0);
+}
+static void no_mass(hid_t f)
+{
+    H5Adelete(f, "mass_kg");
+}
+static void tiny_speed(hid_t f)
+{
+    hid_t d = H5Dopen2(f, "speed_m_s", H5P_DEFAULT);
+    double v[4] = {1e-200, 30, 40, 50};
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    H5Dclose(d);
+}
+#define IXX_WHY                                                                                    \
+    "aircraft constant Ixx_kgm2 = 0 is present but non-physical: the roll inertia must be a "      \
+    "finite number > 0 [kg m^2]"
+#define SPEED_WHY                                                                                  \
+    "axis 'speed_m_s'[0] = 1e-200 m/s: the Cl columns divide by 1/2 rho V^2 S b = 0 N m, "         \
+    "which must lie in [1e-100, 1e100]"
+
+/* The loader's physical checks are the writer's (saw_table_check_grid, _nodes): what one
+ * refuses the other refuses, with the same reason. */
+Test(table, writer_and_loader_refuse_the_same)
+{
+    edit_and_expect("ixx.h5", ixx_zero, IXX_WHY);
+    edit_and_expect("mass.h5", no_mass, "root attribute 'mass_kg' missing");
+    edit_and_expect("slow.h5", tiny_speed, SPEED_WHY);
+
+    const char *p = pathf("refused.h5");
+    saw_sweep_grid g = grid();
+    size_t nn = 5 * 2 * 6 * 4;
+    double *data = calloc(nn * SAW_TABLE_NOUT, sizeof *data);
+    int32_t *st = calloc(nn, sizeof *st);
+    saw_sweep_attrs a;
+    attrs_default(&a, HASH);
+    saw_error e;
+    a.Ixx_kgm2 = 0;
+    cr_assert_eq(saw_sweep_write(p, &g, data, st, st, &a, NULL, &e), SAW_E_INVAL);
+    cr_assert(strstr(e.msg, "refused.h5: " IXX_WHY), "%s", e.msg);
+    attrs_default(&a, HASH);
+    const double slow[4] = {1e-200, 30, 40, 50};
+    g.v[3] = slow;
+    cr_assert_eq(saw_sweep_write(p, &g, data, st, st, &a, NULL, &e), SAW_E_INVAL);
+    cr_assert(strstr(e.msg, "refused.h5: " SPEED_WHY), "%s", e.msg);
+    g = grid();
+    data[17 * SAW_TABLE_NOUT + SAW_T_CL_P] = NAN;
+    cr_assert_eq(saw_sweep_write(p, &g, data, st, st, &a, NULL, &e), SAW_E_INVAL);
+    cr_assert(strstr(e.msg, "refused.h5: dataset 'Cl_p' at tef -10, lef -4, alpha 3 deg, V 30 "
+                            "m/s: nan but status says converged"),
+              "%s", e.msg);
+    data[17 * SAW_TABLE_NOUT + SAW_T_CL_P] = 0;
+    st[3] = 7;
+    cr_assert_eq(saw_sweep_write(p, &g, data, st, st, &a, NULL, &e), SAW_E_INVAL);
+    cr_assert(strstr(e.msg, "7 is not a status code"), "%s", e.msg);
+    cr_assert_neq(access(p, F_OK), 0, "a refused table was written");
+    free(data);
+    free(st);
+}
 
 /* A single-breakpoint axis (e.g. one speed) is a legal table: no interpolation along it. */
 Test(table, single_point_axis)
@@ -716,10 +1293,11 @@ Test(table, lookup_program_writes_every_output)
     const char *p = pathf("cli.h5");
     free(make_table(p, 0, -1, 0));
     char cmd[1024];
-    snprintf(cmd, sizeof cmd,
-             "printf 'tef_deg,lef_deg,alpha_deg,speed_m_s\\n1,2,3,25\\n# comment\\n\\n12,0,0,30\\n' "
-             "| %s/saw-sim lookup %s",
-             bin(), p);
+    snprintf(
+        cmd, sizeof cmd,
+        "printf 'tef_deg,lef_deg,alpha_deg,speed_m_s\\n1,2,3,25\\n# comment\\n\\n12,0,0,30\\n' "
+        "| %s/saw-sim lookup %s",
+        bin(), p);
     cr_assert_eq(sh(cmd), 0, "%s", read_text("err.txt"));
     char *out = read_text("out.txt");
     char *line2 = strchr(out, '\n');
