@@ -65,8 +65,8 @@ static char *config_text(const char *grid, const char *from, const char *to)
     size_t n = strlen(base) + strlen(grid) + (to ? strlen(to) : 0) + 64;
     char *out = malloc(n);
     if (cut)
-        snprintf(out, n, "%.*s%s%s\n[grid]\n%s\n", (int)(cut - base), base, to,
-                 cut + strlen(from), grid);
+        snprintf(out, n, "%.*s%s%s\n[grid]\n%s\n", (int)(cut - base), base, to, cut + strlen(from),
+                 grid);
     else
         snprintf(out, n, "%s\n[grid]\n%s\n", base, grid);
     free(base);
@@ -107,8 +107,8 @@ static void expect_node(const saw_wing *w, const saw_sweep_result *r, long node,
     cr_assert_eq(r->iterations[node], direct->iterations, "node %ld iterations", node);
     for (int k = 0; k < SAW_TABLE_NOUT; k++) {
         double a = r->data[node * SAW_TABLE_NOUT + k];
-        cr_assert(a == rec[k] || (isnan(a) && isnan(rec[k])), "node %ld %s: %.17g vs %.17g",
-                  node, saw_table_columns()[k].name, a, rec[k]);
+        cr_assert(a == rec[k] || (isnan(a) && isnan(rec[k])), "node %ld %s: %.17g vs %.17g", node,
+                  saw_table_columns()[k].name, a, rec[k]);
     }
 }
 
@@ -141,8 +141,12 @@ Test(sweep, grid_values_equal_direct_solves)
             for (int ia = 0; ia < w.alpha_deg.n; ia++) {
                 int have = 0;
                 for (int iv = 0; iv < w.speed_m_s.n; iv++, node++) {
-                    saw_aero_point pt = {w.tef_deg.v[it], w.lef_deg.v[il], w.alpha_deg.v[ia],
-                                         w.speed_m_s.v[iv], 0, 0};
+                    saw_aero_point pt = {w.tef_deg.v[it],
+                                         w.lef_deg.v[il],
+                                         w.alpha_deg.v[ia],
+                                         w.speed_m_s.v[iv],
+                                         0,
+                                         0};
                     saw_aero_result rc_, rw;
                     cr_assert_eq(saw_aero_solve(s, &pt, NULL, &rc_, &e), SAW_OK, "%s", e.msg);
                     expect_node(&w, &cold, node, &rc_, pt.speed_m_s);
@@ -248,10 +252,11 @@ Test(sweep, file_schema_and_round_trip)
             cr_assert_gt(H5DSis_attached(d, ax[a], a), 0, "%s dim %u", nm, a);
         H5Dclose(d);
     }
-    const char *root[] = {"schema_version", "generator_version", "config_text", "config_sha256",
-                          "solver_tol", "solver_max_iter", "grid_tef_deg", "grid_lef_deg",
-                          "grid_alpha_deg", "grid_speed_m_s", "created_utc", "threads",
-                          "wall_time_s", "S_m2", "b_m", "Ixx_kgm2", "rho_kg_m3", "mass_kg"};
+    const char *root[] = {
+        "schema_version",  "generator_version", "config_text",  "config_sha256",  "solver_tol",
+        "solver_max_iter", "grid_tef_deg",      "grid_lef_deg", "grid_alpha_deg", "grid_speed_m_s",
+        "created_utc",     "threads",           "wall_time_s",  "S_m2",           "b_m",
+        "Ixx_kgm2",        "rho_kg_m3",         "mass_kg"};
     for (size_t i = 0; i < sizeof root / sizeof root[0]; i++)
         cr_assert_gt(H5Aexists(f, root[i]), 0, "%s", root[i]);
     for (int a = 0; a < 4; a++)
@@ -263,9 +268,8 @@ Test(sweep, file_schema_and_round_trip)
     saw_table_load_options lo = {hash};
     saw_table *t = NULL;
     cr_assert_eq(saw_table_load(&t, path, &lo, &e), SAW_OK, "%s", e.msg);
-    cr_assert_eq(memcmp(saw_table_data(t), r.data,
-                        (size_t)r.n_points * SAW_TABLE_NOUT * sizeof(double)),
-                 0);
+    cr_assert_eq(
+        memcmp(saw_table_data(t), r.data, (size_t)r.n_points * SAW_TABLE_NOUT * sizeof(double)), 0);
     cr_assert_str_eq(saw_table_attr(t, "config_text"), w.text);
     cr_assert_str_eq(saw_table_attr(t, "grid_alpha_deg"), w.alpha_deg.spec);
     cr_assert_eq(saw_table_attr_num(t, "Ixx_kgm2"), w.Ixx_kgm2);
@@ -387,10 +391,10 @@ Test(sweep, bad_axis_refused_with_reason)
     struct {
         const char *grid, *why;
     } cases[] = {
-        {"tef_deg = 4, 2, 6\n", "tef_deg"},             /* not increasing */
-        {"lef_deg = \n", "lef_deg"},                    /* empty */
+        {"tef_deg = 4, 2, 6\n", "tef_deg"},               /* not increasing */
+        {"lef_deg = \n", "lef_deg"},                      /* empty */
         {"tef_deg = -20:5:20\n", "TE deflection limits"}, /* outside the limits */
-        {"alpha_deg = 0:1:x\n", "alpha_deg"},           /* not a number */
+        {"alpha_deg = 0:1:x\n", "alpha_deg"},             /* not a number */
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         write_config("bad.ini", cases[i].grid);
@@ -404,13 +408,55 @@ Test(sweep, bad_axis_refused_with_reason)
     }
 }
 
+/* A grid the table loader would refuse (here a speed whose dynamic pressure underflows, so
+ * the Cl columns would be 0/0): refused by the loader's own check before any point is
+ * solved, by the library and by the program (exit 2, one line, no file). */
+static void count_progress(long done, long total, void *ctx)
+{
+    (void)done, (void)total;
+    ++*(long *)ctx;
+}
+
+Test(sweep, grid_the_loader_would_refuse_is_refused_before_solving)
+{
+    const char *grid = "tef_deg = -6:6:6\nlef_deg = -4, 4\nalpha_deg = 0, 3, 6\n"
+                       "speed_m_s = 1e-200, 20, 40\n";
+    saw_wing w;
+    load_wing(&w, grid, NULL, NULL);
+    saw_sweep_options o;
+    saw_sweep_options_default(&o);
+    long calls = 0;
+    o.progress = count_progress;
+    o.progress_ctx = &calls;
+    saw_sweep_result r;
+    saw_error e;
+    cr_assert_eq(saw_sweep_run(&w, &o, &r, &e), SAW_E_INVAL);
+    cr_assert(strstr(e.msg, "axis 'speed_m_s'[0] = 1e-200 m/s: the Cl columns divide by 1/2 rho "
+                            "V^2 S b = 0 N m, which must lie in [1e-100, 1e100]"),
+              "%s", e.msg);
+    cr_assert_eq(calls, 0, "points were solved before the refusal");
+    cr_assert_null(r.data);
+    saw_config_free(&w);
+
+    write_config("slow.ini", grid);
+    char args[1024], err[1024], p[400];
+    snprintf(args, sizeof args, "sweep --config %s/slow.ini -o %s/slow.h5", dir, dir);
+    cr_assert_eq(saw_gen(args, err, sizeof err), 2, "%s", err);
+    const char *nl = strchr(err, '\n');
+    cr_assert(nl && nl[1] == '\0', "not one line: %s", err);
+    cr_assert(strncmp(err, "saw-gen sweep: ", 15) == 0 && strstr(err, "slow.ini: axis 'speed_m_s'"),
+              "%s", err);
+    snprintf(p, sizeof p, "%s/slow.h5", dir);
+    cr_assert_neq(access(p, F_OK), 0, "a refused table was written");
+}
+
 static int count_tmp(void)
 {
     DIR *d = opendir(dir);
     int n = 0;
     struct dirent *e;
     while ((e = readdir(d)))
-        if (strstr(e->d_name, ".tmp."))
+        if (strstr(e->d_name, ".tmp.") || strncmp(e->d_name, ".saw-tmp-", 9) == 0)
             n++;
     closedir(d);
     return n;
@@ -432,8 +478,8 @@ Test(sweep, interrupted_program_leaves_previous_file)
     if (pid == 0) {
         freopen("/dev/null", "w", stdout);
         freopen("/dev/null", "w", stderr);
-        execl(exe, "saw-gen", "sweep", "--config", "tables/default.ini", "-o", target,
-              "--threads", "1", (char *)NULL);
+        execl(exe, "saw-gen", "sweep", "--config", "tables/default.ini", "-o", target, "--threads",
+              "1", (char *)NULL);
         _exit(127);
     }
     struct timespec ts = {0, 400 * 1000 * 1000}; /* well inside the multi-second sweep */

@@ -1271,7 +1271,7 @@ static const char *bin(void)
 /* Run a shell command line; returns the exit status, stdout and stderr in files. */
 static int sh(const char *cmdline)
 {
-    char cmd[2048];
+    char cmd[4096];
     snprintf(cmd, sizeof cmd, "%s >%s/out.txt 2>%s/err.txt", cmdline, dir, dir);
     int st = system(cmd);
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
@@ -1359,4 +1359,186 @@ Test(table, info_program_describes_the_table)
     cr_assert_eq(sh(cmd), 0);
     snprintf(cmd, sizeof cmd, "%s/saw-sim info", bin());
     cr_assert_eq(sh(cmd), 2);
+}
+
+/* ---- the programs on bad tables ---- */
+
+/* Attributes reach the terminal escaped: an ANSI sequence, a title change, a C1 control
+ * (CSI as UTF-8) become \xNN text; printable UTF-8 stays as it is. */
+static void hostile_text(hid_t f)
+{
+    put_str(f, "generator_version",
+            "\x1b[2J\x1b]0;pwned\x07 \xc2\x9b"
+            "31m caf\xc3\xa9 \xff");
+    put_str(f, "grid_tef_deg", "-10:5:10\r\x1b[1A");
+}
+Test(table, info_escapes_control_characters)
+{
+    const char *p = pathf("ansi.h5");
+    free(make_table(p, 0, -1, 0));
+    hid_t f = H5Fopen(p, H5F_ACC_RDWR, H5P_DEFAULT);
+    hostile_text(f);
+    H5Fclose(f);
+    cr_assert_eq(restamp(p), 0);
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "%s/saw-sim info %s", bin(), p);
+    cr_assert_eq(sh(cmd), 0, "%s", read_text("err.txt"));
+    char *out = read_text("out.txt");
+    cr_assert_null(strchr(out, '\x1b'), "raw ESC printed");
+    cr_assert_null(strchr(out, '\x07'), "raw BEL printed");
+    cr_assert_null(strchr(out, '\r'), "raw CR printed");
+    cr_assert_null(strstr(out, "\xc2\x9b"), "raw C1 CSI printed");
+    cr_assert(strstr(out, "generator_version  \\x1b[2J\\x1b]0;pwned\\x07 \\xc2\\x9b31m caf\xc3\xa9 "
+                          "\\xff\n"),
+              "%s", out);
+    cr_assert(strstr(out, "-10:5:10\\x0d\\x1b[1A\n"), "%s", out);
+    snprintf(cmd, sizeof cmd, "%s/saw-sim info --json %s", bin(), p);
+    cr_assert_eq(sh(cmd), 0, "%s", read_text("err.txt"));
+    out = read_text("out.txt");
+    cr_assert_null(strchr(out, '\x1b'), "raw ESC in JSON");
+    cr_assert(strstr(out, "\"generator_version\": \"\\u001b[2J\\u001b]0;pwned\\u0007"), "%s", out);
+}
+
+/* Edits that make a table bad, and the reason each program must give. */
+static void flip_data_byte(const char *p)
+{
+    size_t len;
+    unsigned char *b = file_bytes(p, &len);
+    b[len / 2] ^= 0x10;
+    put_bytes(p, b, len);
+    free(b);
+}
+static void strip_header(const char *p)
+{
+    size_t len;
+    unsigned char *b = file_bytes(p, &len);
+    put_bytes(p, b + SAW_TABLE_USERBLOCK, len - SAW_TABLE_USERBLOCK);
+    free(b);
+}
+static void hdf5_edit(const char *p, void (*edit)(hid_t))
+{
+    hid_t f = H5Fopen(p, H5F_ACC_RDWR, H5P_DEFAULT);
+    cr_assert_geq(f, 0);
+    edit(f);
+    cr_assert_geq(H5Fclose(f), 0);
+    cr_assert_eq(restamp(p), 0);
+}
+
+Test(table, programs_refuse_bad_tables_in_one_line, .timeout = 60)
+{
+    static const struct {
+        const char *name;
+        void (*raw)(const char *);
+        void (*edit)(hid_t);
+        const char *why;
+    } cases[] = {
+        {"digest.h5", flip_data_byte, NULL, "content does not match its SHA-256 digest"},
+        {"schema1.h5", strip_header, NULL, "an HDF5 file without the saw integrity header"},
+        {"elink.h5", NULL, external_link, "'lift' is an external link"},
+        {"zero.h5", NULL, external_storage, "dataset 'lift' keeps its values in external files"},
+        {"unwritten.h5", NULL, never_written, "dataset 'lift': 0 bytes of values stored"},
+        {"many.h5", NULL, many_attributes, "root group has 2021 attributes"},
+        {"v1e.h5", NULL, schema_not_integer, "'schema_version' = 1.0000000001 is not an integer"},
+        {"ixx.h5", NULL, ixx_zero, IXX_WHY},
+        {"slow.h5", NULL, tiny_speed, SPEED_WHY},
+    };
+    snprintf(external_target, sizeof external_target, "/dev/zero");
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *p = pathf(cases[i].name);
+        free(make_table(p, 0, -1, 0));
+        if (cases[i].raw)
+            cases[i].raw(p);
+        else
+            hdf5_edit(p, cases[i].edit);
+        size_t len;
+        unsigned char *before = file_bytes(p, &len);
+        for (int k = 0; k < 2; k++) {
+            const char *prog = k ? "lookup" : "info";
+            char cmd[1024], head[600];
+            snprintf(cmd, sizeof cmd, "echo 0,0,2,40 | %s/saw-sim %s %s", bin(), prog, p);
+            cr_assert_eq(sh(cmd), 2, "%s %s", prog, cases[i].name);
+            const char *err = read_text("err.txt");
+            snprintf(head, sizeof head, "saw-sim %s: %s: ", prog, p);
+            const char *nl = strchr(err, '\n');
+            cr_assert(strncmp(err, head, strlen(head)) == 0 && nl && nl[1] == '\0',
+                      "%s %s: want one line starting '%s', got '%s'", prog, cases[i].name, head,
+                      err);
+            cr_assert(strstr(err, cases[i].why), "%s %s: want '%s' in '%s'", prog, cases[i].name,
+                      cases[i].why, err);
+        }
+        mutation none = {0, before[0], before[0]};
+        cr_assert(mutate_same(p, before, len, &none), "%s changed", cases[i].name);
+        free(before);
+    }
+}
+
+/* ---- third-party readers ---- */
+
+/* A real table: the user block is invisible to h5dump and h5py, and the digest is the one
+ * docs/tables.md says how to verify. */
+Test(table, h5dump_and_h5py_read_a_table_and_its_digest)
+{
+    const char *p = pathf("real.h5");
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "%s/saw-gen sweep --config tests/fuzz/tiny.ini -o %s --quiet", bin(),
+             p);
+    cr_assert_eq(sh(cmd), 0, "%s", read_text("err.txt"));
+    snprintf(cmd, sizeof cmd, "h5dump -H %s", p);
+    cr_assert_eq(sh(cmd), 0, "h5dump: %s", read_text("err.txt"));
+    char *out = read_text("out.txt");
+    cr_assert(strstr(out, "DATASET \"lift\"") && strstr(out, "ATTRIBUTE \"config_sha256\""), "%s",
+              out);
+    snprintf(cmd, sizeof cmd, "h5dump -d /speed_m_s %s", p);
+    cr_assert_eq(sh(cmd), 0, "h5dump: %s", read_text("err.txt"));
+    cr_assert(strstr(read_text("out.txt"), "DATASPACE  SIMPLE { ( 3 ) / ( 3 ) }"), "%s",
+              read_text("out.txt"));
+    snprintf(cmd, sizeof cmd,
+             "/usr/bin/python3 -c '\n"
+             "import hashlib, sys, h5py\n"
+             "b = open(sys.argv[1], \"rb\").read()\n"
+             "assert b[:26] == b\"saw table\\nschema 2\\nsha256 \", b[:26]\n"
+             "assert hashlib.sha256(b[:26] + b[90:]).hexdigest() == b[26:90].decode()\n"
+             "with h5py.File(sys.argv[1], \"r\") as f:\n"
+             "    assert f.userblock_size == 512\n"
+             "    assert f.attrs[\"schema_version\"] == 2\n"
+             "    assert isinstance(f.attrs[\"config_sha256\"], str)\n"
+             "    assert f[\"lift\"].shape == (3, 2, 3, 3)\n"
+             "    assert [d.label for d in f[\"lift\"].dims] == [\"tef_deg\", \"lef_deg\", "
+             "\"alpha_deg\", \"speed_m_s\"]\n"
+             "    print(\"ok\", f[\"lift\"][0, 0, 0, 0] > 0)\n"
+             "' %s",
+             p);
+    cr_assert_eq(sh(cmd), 0, "python3/h5py: %s", read_text("err.txt"));
+    cr_assert(strstr(read_text("out.txt"), "ok"), "%s", read_text("out.txt"));
+}
+
+/* ---- a short mutation test of a real table (`make mutate` runs 10 000 under ASan) ---- */
+Test(table, mutated_real_table_always_refused, .timeout = 120)
+{
+    const char *p = pathf("tiny.h5"), *m = pathf("mutated.h5"), *errf = pathf("mut-err.txt");
+    char cmd[1024], saw_sim[600];
+    snprintf(cmd, sizeof cmd, "%s/saw-gen sweep --config tests/fuzz/tiny.ini -o %s --quiet", bin(),
+             p);
+    cr_assert_eq(sh(cmd), 0, "%s", read_text("err.txt"));
+    snprintf(saw_sim, sizeof saw_sim, "%s/saw-sim", bin());
+    size_t len;
+    unsigned char *orig = file_bytes(p, &len);
+    put_bytes(m, orig, len);
+    uint64_t state = 1;
+    long programs = 0;
+    for (int i = 0; i < 200; i++) {
+        mutation mu = mutate_pick(orig, len, &state);
+        cr_assert_eq(mutate_put(m, mu.at, mu.now), 0);
+        char why[600];
+        const char *bad = mutate_load(m, orig, len, &mu, why);
+        if (!bad && i % 20 == 0) {
+            bad = mutate_program(saw_sim, programs++ % 2 ? "lookup" : "info", m, orig, len, &mu,
+                                 errf, 5.0, why);
+        }
+        cr_assert_null(bad, "mutation %d: byte %zu 0x%02x -> 0x%02x: %s", i, mu.at, mu.was, mu.now,
+                       bad);
+        cr_assert_eq(mutate_put(m, mu.at, mu.was), 0);
+    }
+    cr_assert_eq(programs, 10);
+    free(orig);
 }
