@@ -759,16 +759,6 @@ static int walk_header(loader *L, const char *what, haddr_t addr)
     return SAW_OK;
 }
 
-/* The header of an open object (root group or dataset). */
-static int walk_object(loader *L, hid_t obj, const char *what)
-{
-    H5O_info_t oi;
-    if (H5Oget_info2(obj, &oi, H5O_INFO_BASIC) < 0)
-        return fail(L, SAW_E_HDF5, "%s: cannot read its object header: %s", what,
-                    h5_reason(L->why));
-    return walk_header(L, what, oi.addr);
-}
-
 /* Read one scalar string attribute into a malloc'ed string (NULL with L->err set). Fixed
  * strings are bounded by their stored size (checked by the caller), variable-length ones
  * after the read by their length: limit bytes. */
@@ -805,7 +795,8 @@ static char *read_str_attr(loader *L, hid_t a, hid_t ft, const char *name, size_
 }
 
 /* Read one root attribute: strings (fixed or variable length) and numeric scalars, each
- * bounded before it is read. Other kinds are ignored (a newer generator may add them). */
+ * bounded before it is read; a numeric type that cannot be converted safely is refused.
+ * Other kinds are ignored (a newer generator may add them). */
 static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, void *ctx)
 {
     loader *L = ctx;
@@ -831,8 +822,16 @@ static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, voi
         size_t limit = strcmp(name, "config_text") == 0 ? SAW_IO_TEXT_MAX : MAX_STRING;
         str = read_str_attr(L, a, ft, name, limit);
         have = str != NULL;
-    } else if ((cls == H5T_INTEGER || cls == H5T_FLOAT) && npts == 1 && sane_numeric_type(ft)) {
-        have = H5Aread(a, H5T_NATIVE_DOUBLE, &num) >= 0;
+    } else if ((cls == H5T_INTEGER || cls == H5T_FLOAT) && npts == 1) {
+        if (sane_numeric_type(ft))
+            have = H5Aread(a, H5T_NATIVE_DOUBLE, &num) >= 0;
+        else /* dropping it would hide it; reading it would overrun inside HDF5 */
+            fail(L, SAW_E_HDF5,
+                 "root attribute '%s': a %zu-byte %s type HDF5 cannot convert safely "
+                 "(precision %zu, offset %d bits)",
+                 printable(name, L->name), H5Tget_size(ft),
+                 cls == H5T_INTEGER ? "integer" : "floating-point", H5Tget_precision(ft),
+                 H5Tget_offset(ft));
     }
     H5Sclose(sp);
     H5Tclose(ft);
@@ -890,9 +889,6 @@ static int check_root(loader *L)
         return fail(L, SAW_E_HDF5,
                     "root group has %llu attributes, more than the %d a saw table may have",
                     (unsigned long long)oi.num_attrs, MAX_ROOT_ATTRS);
-    int rc = walk_object(L, L->file, "root group");
-    if (rc != SAW_OK)
-        return rc;
     hsize_t idx = 0;
     if (H5Literate(L->file, H5_INDEX_NAME, H5_ITER_INC, &idx, check_link, L) < 0 || L->failed)
         return L->failed ? L->err->code
@@ -955,9 +951,7 @@ static int check_storage(loader *L, hid_t d, const char *name)
     if (off == HADDR_UNDEF || off < SAW_TABLE_USERBLOCK || off > L->len || got > L->len - off)
         return fail(L, SAW_E_HDF5, "dataset '%s': its %llu bytes of values lie outside the file",
                     name, (unsigned long long)got);
-    char what[64];
-    snprintf(what, sizeof what, "dataset '%s'", name);
-    return walk_object(L, d, what);
+    return SAW_OK;
 }
 
 /* Open a dataset, check rank/shape/class and storage; returns the id or sets err. */
@@ -970,6 +964,18 @@ static hid_t open_dataset(loader *L, const char *name, int rank, const hsize_t *
                       L->path, name);
         return -1;
     }
+    /* Its header is parsed by H5Dopen2 itself: walk it first, found through the hard link
+     * (reading the link reads the group, not the object). */
+    H5L_info_t li;
+    char what[64];
+    snprintf(what, sizeof what, "dataset '%s'", name);
+    if (H5Lget_info(L->file, name, &li, H5P_DEFAULT) < 0 || li.type != H5L_TYPE_HARD) {
+        H5Eclear2(H5E_DEFAULT);
+        saw_error_set(L->err, SAW_E_HDF5, "%s: %s is not a hard link to a dataset", L->path, what);
+        return -1;
+    }
+    if (walk_header(L, what, li.u.address) != SAW_OK)
+        return -1;
     hid_t d = H5Dopen2(L->file, name, H5P_DEFAULT);
     if (d < 0) {
         saw_error_set(L->err, SAW_E_HDF5, "%s: cannot open dataset '%s': %s", L->path, name,
@@ -1341,13 +1347,20 @@ static int load_image(saw_table **out, const char *path, unsigned char *img, siz
     L.err = err;
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         L.axis[a] = -1;
+    /* The root group's header is parsed by H5Fopen itself: walk it first. Its address is
+     * in the root symbol-table entry after the superblock's four addresses (checked by
+     * check_superblock: version 0 or 1, 8-byte addresses). */
+    const unsigned char *sb = img + SAW_TABLE_USERBLOCK;
+    int rc = walk_header(&L, "root group", le64(sb + (sb[8] == 0 ? 24 : 28) + 32 + 8));
+    if (rc != SAW_OK)
+        return rc;
     image im = {img, len};
     L.file = open_image(&im);
     if (L.file < 0)
         return saw_error_set(err, SAW_E_HDF5, "%s: cannot open as HDF5 (corrupt?): %s", path,
                              h5_reason(L.why));
     L.t = calloc(1, sizeof *L.t);
-    int rc = L.t ? load_body(&L, o) : saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", path);
+    rc = L.t ? load_body(&L, o) : saw_error_set(err, SAW_E_NOMEM, "%s: out of memory", path);
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         if (L.axis[a] >= 0)
             H5Dclose(L.axis[a]);

@@ -1542,3 +1542,53 @@ Test(table, mutated_real_table_always_refused, .timeout = 120)
     cr_assert_eq(programs, 10);
     free(orig);
 }
+
+/* The reported crash: one metadata byte of the default table (b[5425] = 0xea) made libhdf5
+ * 1.10 segfault inside `saw-sim info`; now the digest refuses it before HDF5 parses it. */
+Test(table, reported_metadata_byte_of_the_default_table_refused)
+{
+    const char *def = getenv("SAW_DEFAULT_TABLE");
+    cr_assert(def && *def, "SAW_DEFAULT_TABLE must name tables/default.h5 (make tables)");
+    size_t len;
+    unsigned char *b = file_bytes(def, &len);
+    cr_assert_gt(len, 5425u);
+    cr_assert_neq(b[5425], 0xea);
+    b[5425] = 0xea;
+    const char *p = pathf("default-5425.h5");
+    put_bytes(p, b, len);
+    free(b);
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "%s/saw-sim info %s", bin(), p);
+    cr_assert_eq(sh(cmd), 2);
+    char want[600];
+    snprintf(want, sizeof want,
+             "saw-sim info: %s: content does not match its SHA-256 digest (corrupted or altered "
+             "after it was written); regenerate with saw-gen sweep\n",
+             p);
+    cr_assert_str_eq(read_text("err.txt"), want);
+}
+
+/* Inputs on which libhdf5 itself crashed, leaked or over-read (tests/fuzz/README.md), in
+ * schema 2 with a valid digest where they could be carried over: refused by saw's own
+ * checks before HDF5 reaches the broken part. */
+Test(table, earlier_libhdf5_failures_refused_first)
+{
+    static const struct {
+        const char *path, *why;
+    } cases[] = {
+        {"tests/fuzz/hdf5-crashes/heap-overflow-H5O__msg_iterate_real-via-H5DSis_attached.h5",
+         "an HDF5 file without the saw integrity header"},
+        {"tests/fuzz/corpus/table/regress-hdf5-heap-overflow-H5O-msg-iterate-via-H5DSis_attached",
+         "dataset 'Cl_dlef': attribute 'description': malformed variable-length attribute"},
+        {"tests/fuzz/corpus/table/regress-hdf5-internal-leak-corrupt-header",
+         "root group: object header runs past the end of the file"},
+        {"tests/fuzz/corpus/table/regress-corrupt-attr-precision-H5T-bit-copy",
+         "root attribute 'threads': a 4-byte integer type HDF5 cannot convert safely"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        saw_error e;
+        cr_assert_eq(load_err(cases[i].path, NULL, &e), SAW_E_HDF5, "%s", cases[i].path);
+        cr_assert(strstr(e.msg, cases[i].path) && strstr(e.msg, cases[i].why),
+                  "expected '%s' in: %s", cases[i].why, e.msg);
+    }
+}

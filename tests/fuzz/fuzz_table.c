@@ -1,9 +1,17 @@
 /*
- * fuzz_table.c -- libFuzzer target: the HDF5 table loader (saw_table_load) on mutated
- * copies of a real small table (corpus/table/, made by `saw-gen sweep`; see README). A
- * table that loads is then queried inside, at the edges of and outside its grid, and its
- * attributes read: everything the loader accepted must be safe to use. The input goes to a
- * tmpfs file (HDF5 cannot open a memfd, see fuzz_common.h).
+ * fuzz_table.c -- libFuzzer target: the table loader (saw_table_load) on mutated copies of a
+ * real small table (corpus/table/, made by `saw-gen sweep`; see README). A table that loads
+ * is then queried inside, at the edges of and outside its grid, and its attributes read:
+ * everything the loader accepted must be safe to use. The input goes to a tmpfs file (the
+ * loader takes a path; see fuzz_common.h).
+ *
+ * Two modes, by the input's length (docs/tables.md "Integrity"):
+ *  - even: the input is stamped first (saw_table_stamp: the integrity header with a valid
+ *    SHA-256 of the mutated bytes), as a deliberate editor could, so the fuzzer reaches
+ *    what lies behind the digest: the superblock check, the object-header walk, HDF5's
+ *    parser and the structural and value checks;
+ *  - odd: the input is loaded as it is, which exercises the header parser and the digest
+ *    (a mutation there is refused before HDF5 sees the file).
  */
 #include "fuzz_common.h"
 
@@ -13,9 +21,17 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_tmpfs_file(data, size);
-    saw_table *t = NULL;
+    uint8_t *copy = malloc(size ? size : 1);
+    if (!copy)
+        abort();
+    memcpy(copy, data, size);
     saw_error err = {0};
+    if (size % 2 == 0)
+        (void)saw_table_stamp(copy, size, &err); /* refused when there is no HDF5 after 512 B */
+    const char *path = fuzz_tmpfs_file(copy, size);
+    free(copy);
+    saw_table *t = NULL;
+    saw_error_clear(&err);
     if (saw_table_load(&t, path, NULL, &err) != SAW_OK) {
         if (t != NULL || err.msg[0] == '\0' || strchr(err.msg, '\n'))
             abort();
