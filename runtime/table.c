@@ -659,29 +659,45 @@ static int check_heap_object(loader *L, const char *what, uint64_t addr, uint32_
     return fail(L, SAW_E_HDF5, "%s: a variable-length value points at no heap object", what);
 }
 
-/* Elements of the dataspace message ds[0..n) (version 1 or 2); -1 if malformed. */
+/* Elements of the dataspace message ds[0..n) (version 1 or 2, exactly its encoded length,
+ * no permutation); -1 if malformed. */
 static int64_t space_points(const unsigned char *ds, size_t n)
 {
-    if (n < 8 || (ds[0] != 1 && ds[0] != 2) || ds[1] > 32)
+    if (n < 4 || (ds[0] != 1 && ds[0] != 2) || ds[1] > 32 || (ds[2] & ~1u) != 0)
         return -1;
     int rank = ds[1];
     size_t dims_at = ds[0] == 1 ? 8 : 4;
+    if (n != dims_at + 8 * (size_t)rank * (ds[2] & 1 ? 2 : 1))
+        return -1;
     if (ds[0] == 2 && ds[3] == 2)
         return 0; /* null dataspace */
-    if (dims_at + 8 * (size_t)rank > n)
-        return -1;
     int64_t np = 1;
     for (int k = 0; k < rank; k++) {
         uint64_t d = le64(ds + dims_at + 8 * (size_t)k);
-        if (d > (uint64_t)INT32_MAX || np > INT32_MAX / (int64_t)(d ? d : 1))
+        if (d > (uint64_t)INT32_MAX || (d && np > INT32_MAX / (int64_t)d))
             return -1;
         np *= (int64_t)d;
     }
     return np;
 }
 
-/* One attribute message body b[0..n): if its type is variable-length, bound and check every
- * element. Version 1 messages only (saw-gen writes no other). */
+/* A datatype message t[0..n) of the classes saw-gen writes, its encoded length consistent
+ * with its class: fixed-point 0, floating-point 1, string 3, compound 6, reference 7,
+ * variable-length 9, array 10. Returns the size of one element, 0 if malformed. */
+static uint32_t type_size(const unsigned char *t, size_t n)
+{
+    if (n < 8 || (t[0] >> 4) < 1 || (t[0] >> 4) > 3)
+        return 0;
+    uint32_t cls = t[0] & 0x0f, size = le32(t + 4);
+    static const size_t min_len[11] = {12, 20, 0, 8, 0, 0, 8, 8, 0, 16, 8};
+    if (cls > 10 || min_len[cls] == 0 || n < min_len[cls] || size == 0)
+        return 0;
+    return size;
+}
+
+/* One attribute message body b[0..n) (version 1 only: saw-gen writes no other): its parts
+ * consistently sized, and if its type is variable-length, every element bounded and
+ * checked against its heap object. */
 static int check_attr_message(loader *L, const char *obj, const unsigned char *b, size_t n)
 {
     if (n < 8 || b[0] != 1)
@@ -689,17 +705,28 @@ static int check_attr_message(loader *L, const char *obj, const unsigned char *b
                     obj, n ? b[0] : -1);
     size_t nlen = le16(b + 2), tlen = le16(b + 4), slen = le16(b + 6);
     size_t t_at = 8 + pad8(nlen), s_at = t_at + pad8(tlen), d_at = s_at + pad8(slen);
-    if (nlen < 1 || tlen < 8 || d_at > n || b[8 + nlen - 1] != '\0')
+    if (nlen < 1 || d_at > n || strnlen((const char *)b + 8, nlen) != nlen - 1)
         return fail(L, SAW_E_HDF5, "%s: malformed attribute message", obj);
     const char *name = (const char *)b + 8;
     char what[200];
     snprintf(what, sizeof what, "%s: attribute '%s'", obj, printable(name, L->name));
     const unsigned char *t = b + t_at;
+    uint64_t esize = type_size(t, tlen);
+    int64_t np = space_points(b + s_at, slen);
+    if (esize == 0 || np < 0)
+        return fail(L, SAW_E_HDF5, "%s: malformed attribute message", what);
+    if ((uint64_t)np * esize > MAX_ATTR_BYTES)
+        return fail(L, SAW_E_HDF5,
+                    "%s: %llu bytes of stored values, more than the %d a saw table attribute may "
+                    "hold",
+                    what, (unsigned long long)np * esize, MAX_ATTR_BYTES);
+    if ((uint64_t)np * esize > n - d_at)
+        return fail(L, SAW_E_HDF5, "%s: malformed attribute message", what);
     if ((t[0] & 0x0f) != 9) /* not variable-length */
         return SAW_OK;
-    uint64_t base = (t[1] & 0x0f) == 1 ? 1 : (tlen >= 16 ? le32(t + 8 + 4) : 0);
-    int64_t np = space_points(b + s_at, slen);
-    if (base < 1 || base > 8 || np < 0 || (uint64_t)np > (n - d_at) / 16)
+    /* HDF5 sizes the buffer from the base type's size (the "character" of a string too). */
+    uint64_t base = type_size(t + 8, tlen - 8);
+    if (esize != 16 || base < 1 || base > 8 || ((t[1] & 0x0f) == 1 && base != 1))
         return fail(L, SAW_E_HDF5, "%s: malformed variable-length attribute", what);
     uint64_t limit = strcmp(name, "config_text") == 0 ? SAW_IO_TEXT_MAX : MAX_ATTR_BYTES;
     uint64_t total = 0;
@@ -1039,6 +1066,38 @@ static int detect_uniform(const double *v, int n, double *inv_h)
     return 1;
 }
 
+/* The axis is a dimension scale: its CLASS attribute is the 16-byte fixed string
+ * "DIMENSION_SCALE" that H5DSset_scale writes. Checked here rather than by H5DSis_scale,
+ * which frees its buffer twice on some malformed CLASS attributes (HDF5 1.10.8; found by
+ * tests/fuzz/fuzz_table). */
+static int is_scale(hid_t d)
+{
+    if (H5Aexists(d, "CLASS") <= 0) {
+        H5Eclear2(H5E_DEFAULT);
+        return 0;
+    }
+    hid_t a = H5Aopen(d, "CLASS", H5P_DEFAULT);
+    hid_t t = a >= 0 ? H5Aget_type(a) : -1, s = a >= 0 ? H5Aget_space(a) : -1;
+    char buf[32] = "";
+    int ok = t >= 0 && s >= 0 && H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) == 0 &&
+             H5Tget_size(t) == 16 && H5Sget_simple_extent_npoints(s) == 1;
+    if (ok) {
+        hid_t mt = H5Tcopy(H5T_C_S1);
+        ok = mt >= 0 && H5Tset_size(mt, 16) >= 0 && H5Aread(a, mt, buf) >= 0 &&
+             strcmp(buf, "DIMENSION_SCALE") == 0; /* buf[16..31] stay NUL */
+        if (mt >= 0)
+            H5Tclose(mt);
+    }
+    if (s >= 0)
+        H5Sclose(s);
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Eclear2(H5E_DEFAULT);
+    return ok;
+}
+
 /* Read the axes (their values are checked with the grid by saw_table_check_grid). */
 static int load_axes(loader *L)
 {
@@ -1063,7 +1122,7 @@ static int load_axes(loader *L)
         if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, t->ax[a]) < 0)
             return saw_error_set(L->err, SAW_E_HDF5, "%s: cannot read axis '%s': %s", L->path, nm,
                                  h5_reason(L->why));
-        if (H5DSis_scale(d) <= 0) {
+        if (!is_scale(d)) {
             H5Eclear2(H5E_DEFAULT);
             return saw_error_set(L->err, SAW_E_HDF5, "%s: axis '%s' is not a dimension scale",
                                  L->path, nm);

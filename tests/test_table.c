@@ -1070,8 +1070,8 @@ Test(table, attributes_bounded_before_they_are_read, .timeout = 60)
     edit_and_expect("many.h5", many_attributes,
                     "root group has 2021 attributes, more than the 64 a saw table may have");
     edit_and_expect("big.h5", big_fixed_string,
-                    "root attribute 'big': 3-byte name, 40000 bytes stored: more than a saw "
-                    "table attribute may hold (255, 16384)");
+                    "root group: attribute 'big': 40000 bytes of stored values, more than the "
+                    "16384 a saw table attribute may hold");
     edit_and_expect("name.h5", long_name, "300-byte name");
     /* Variable-length strings: bounded from the header before HDF5 reads (allocates) them. */
     edit_and_expect("huge.h5", huge_string,
@@ -1579,7 +1579,7 @@ Test(table, earlier_libhdf5_failures_refused_first)
         {"tests/fuzz/hdf5-crashes/heap-overflow-H5O__msg_iterate_real-via-H5DSis_attached.h5",
          "an HDF5 file without the saw integrity header"},
         {"tests/fuzz/corpus/table/regress-hdf5-heap-overflow-H5O-msg-iterate-via-H5DSis_attached",
-         "dataset 'Cl_dlef': attribute 'description': malformed variable-length attribute"},
+         "dataset 'Cl_dlef': attribute 'description': malformed attribute message"},
         {"tests/fuzz/corpus/table/regress-hdf5-internal-leak-corrupt-header",
          "root group: object header runs past the end of the file"},
         {"tests/fuzz/corpus/table/regress-corrupt-attr-precision-H5T-bit-copy",
