@@ -122,7 +122,7 @@ install: all
 clean:
 	rm -rf build out
 
-# ---- reliability: fuzzing and memcheck (issue 9; tests/fuzz/README.md) -------------------
+# ---- reliability: fuzzing and memcheck (tests/fuzz/README.md) ----------------------------
 # `make fuzz [FUZZ_SECONDS=60]`: every libFuzzer target tests/fuzz/fuzz_<t>.c, built with
 # clang (-fsanitize=fuzzer,address,undefined) against the library sources compiled by clang
 # into FUZZ_BUILD, runs FUZZ_SECONDS on its corpus; fails on any finding.

@@ -603,7 +603,7 @@ static int fail(loader *L, int code, const char *fmt, ...)
  * Specification version 2.0, sections III.C "Global Heap", IV.A.1.a "Version 1 Object
  * Header Prefix", IV.A.2.c/d/m/q.)
  * ------------------------------------------------------------------------------------- */
-enum { OH_MAX_CHUNKS = 256, OH_MAX_MESSAGES = 4096 };
+enum { OH_MAX_CHUNKS = 256, OH_MAX_MESSAGES = 4096 }; /* saw-gen: < 40 each */
 
 static uint32_t le16(const unsigned char *p)
 {
@@ -757,6 +757,11 @@ static int walk_header(loader *L, const char *what, haddr_t addr)
     uint64_t at[OH_MAX_CHUNKS], size[OH_MAX_CHUNKS];
     int nchunks = 1;
     unsigned nmsg = le16(h + 2), seen = 0;
+    if (nmsg > OH_MAX_MESSAGES)
+        return fail(L, SAW_E_HDF5,
+                    "%s: %u messages in its object header, more than the %d a saw table object "
+                    "may have",
+                    what, nmsg, OH_MAX_MESSAGES);
     at[0] = addr + 16;
     size[0] = le32(h + 8);
     for (int c = 0; c < nchunks; c++) {
@@ -766,7 +771,7 @@ static int walk_header(loader *L, const char *what, haddr_t addr)
         for (uint64_t off = 0; off + 8 <= size[c];) {
             unsigned type = le16(p + off), len = le16(p + off + 2), flags = p[off + 4];
             const unsigned char *body = p + off + 8;
-            if (len > size[c] - off - 8 || ++seen > nmsg || seen > OH_MAX_MESSAGES)
+            if (len > size[c] - off - 8 || ++seen > nmsg)
                 return fail(L, SAW_E_HDF5, "%s: malformed object header", what);
             int rc = SAW_OK;
             if (type == 0x10) { /* continuation: the next chunk */

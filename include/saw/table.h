@@ -1,7 +1,7 @@
 /*
  * saw/table.h -- the aeroelastic table: HDF5 schema (shared with the generator's writer),
  * the validating loader, and fast multilinear interpolation over TEF x LEF x alpha x V
- * (DESIGN.md §6-§7).
+ * (docs/tables.md).
  *
  * File layout (schema version SAW_TABLE_SCHEMA_VERSION; docs/tables.md): a 512-byte HDF5 user
  * block holding the integrity header (below), then the HDF5 file, whose root group holds
