@@ -13,18 +13,19 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: saw-sim info TABLE.h5 [--config FILE] [--json]\n"
-               "\n"
-               "Load and validate a table and describe it: axes (points, range, spacing, units),\n"
-               "outputs (units, description), provenance attributes, aircraft constants, and how\n"
-               "many points converged, did not converge, diverged or stalled.\n"
-               "\n"
-               "  -c, --config FILE  refuse the table if it was not generated from this config\n"
-               "                     (its canonical SHA-256 differs: stale)\n"
-               "      --json         one JSON object on stdout\n"
-               "  -h, --help         this help\n"
-               "\n"
-               "Exit status: 0 ok, 2 bad usage, or a table/config that cannot be used.\n");
+    fprintf(f,
+            "usage: saw-sim info TABLE.h5 [--config FILE] [--json]\n"
+            "\n"
+            "Load and validate a table and describe it: axes (points, range, spacing, units),\n"
+            "outputs (units, description), provenance attributes, aircraft constants, and how\n"
+            "many points converged, did not converge, diverged or stalled.\n"
+            "\n"
+            "  -c, --config FILE  refuse the table if it was not generated from this config\n"
+            "                     (its canonical SHA-256 differs: stale)\n"
+            "      --json         one JSON object on stdout\n"
+            "  -h, --help         this help\n"
+            "\n"
+            "Exit status: 0 ok, 2 bad usage, or a table/config that cannot be used.\n");
 }
 
 /* Length of the valid UTF-8 sequence at s that is printable (not a C1 control U+0080..
@@ -132,9 +133,10 @@ int saw_sim_cmd_info(int argc, char **argv)
         it_sum += its[i];
     }
     const saw_table_column *cols = saw_table_columns();
-    const char *provenance[] = {
-        "generator_version", "created_utc",   "config_sha256", "solver_method", "solver_tol",
-        "solver_max_iter",   "solver_panels", "warm_start",    "threads",       "wall_time_s"};
+    const char *provenance[] = {"generator_version", "created_utc",  "config_sha256",
+                                "solver_method",     "solver_tol",   "solver_max_iter",
+                                "solver_panels",     "warm_start",   "threads",
+                                "wall_time_s"};
     const char *aircraft[] = {"S_m2", "b_m", "Ixx_kgm2", "rho_kg_m3", "mass_kg"};
     const int nprov = (int)(sizeof provenance / sizeof provenance[0]);
     const int nair = (int)(sizeof aircraft / sizeof aircraft[0]);
@@ -168,8 +170,8 @@ int saw_sim_cmd_info(int argc, char **argv)
         printf("], \"status\": {");
         for (int s = 0; s < 4; s++)
             printf("%s\"%s\": %ld", s ? ", " : "", status_names[s], count[s]);
-        printf("}, \"iterations\": {\"min\": %ld, \"mean\": %.6g, \"max\": %ld}", it_min,
-               nn ? it_sum / (double)nn : 0.0, it_max);
+        printf("}, \"iterations\": {\"min\": %ld, \"mean\": %.6g, \"max\": %ld}",
+               it_min, nn ? it_sum / (double)nn : 0.0, it_max);
         printf(", \"attributes\": {");
         for (int i = 0; i < saw_table_attr_count(t); i++) {
             const char *nm = saw_table_attr_name(t, i);
@@ -202,10 +204,10 @@ int saw_sim_cmd_info(int argc, char **argv)
         printf("\noutputs (per node, in this order):\n");
         for (int k = 0; k < SAW_TABLE_NOUT; k++)
             printf("  %-16s [%s] %s\n", cols[k].name, cols[k].units, cols[k].description);
-        printf("\nstatus: %ld converged, %ld not converged, %ld diverged, %ld stalled\n", count[0],
-               count[1], count[2], count[3]);
-        printf("iterations: min %ld, mean %.2f, max %ld\n", it_min, nn ? it_sum / (double)nn : 0.0,
-               it_max);
+        printf("\nstatus: %ld converged, %ld not converged, %ld diverged, %ld stalled\n",
+               count[0], count[1], count[2], count[3]);
+        printf("iterations: min %ld, mean %.2f, max %ld\n", it_min,
+               nn ? it_sum / (double)nn : 0.0, it_max);
         printf("\nprovenance:\n");
         for (int i = 0; i < nprov; i++) {
             const char *s = saw_table_attr(t, provenance[i]);

@@ -14,22 +14,23 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: saw-sim lookup TABLE.h5 [--config FILE] [--refuse] [--json] < points.csv\n"
-               "\n"
-               "Read rows 'tef_deg,lef_deg,alpha_deg,speed_m_s' ([deg],[deg],[deg],[m/s]) from\n"
-               "stdin (an optional header line, blank lines and lines starting with '#' are\n"
-               "skipped) and write, per row, the four inputs, every output of the table\n"
-               "(multilinear interpolation; names and units: saw-sim info TABLE) and a 'flags'\n"
-               "column: bits 0-3 clamped on tef/lef/alpha/speed, bit 8 a non-converged corner\n"
-               "(outputs NaN). Numbers are written with 17 significant digits.\n"
-               "\n"
-               "  -c, --config FILE  refuse a stale table (generated from another config)\n"
-               "      --refuse       a point outside the grid is an error (default: clamp it to\n"
-               "                     the grid, flag the row and report the count on stderr)\n"
-               "      --json         write a JSON array of objects instead of CSV\n"
-               "  -h, --help         this help\n"
-               "\n"
-               "Exit status: 0 ok, 1 a point refused (--refuse), 2 bad usage, table or row.\n");
+    fprintf(f,
+            "usage: saw-sim lookup TABLE.h5 [--config FILE] [--refuse] [--json] < points.csv\n"
+            "\n"
+            "Read rows 'tef_deg,lef_deg,alpha_deg,speed_m_s' ([deg],[deg],[deg],[m/s]) from\n"
+            "stdin (an optional header line, blank lines and lines starting with '#' are\n"
+            "skipped) and write, per row, the four inputs, every output of the table\n"
+            "(multilinear interpolation; names and units: saw-sim info TABLE) and a 'flags'\n"
+            "column: bits 0-3 clamped on tef/lef/alpha/speed, bit 8 a non-converged corner\n"
+            "(outputs NaN). Numbers are written with 17 significant digits.\n"
+            "\n"
+            "  -c, --config FILE  refuse a stale table (generated from another config)\n"
+            "      --refuse       a point outside the grid is an error (default: clamp it to\n"
+            "                     the grid, flag the row and report the count on stderr)\n"
+            "      --json         write a JSON array of objects instead of CSV\n"
+            "  -h, --help         this help\n"
+            "\n"
+            "Exit status: 0 ok, 1 a point refused (--refuse), 2 bad usage, table or row.\n");
 }
 
 /* Parse "a,b,c,d" (spaces allowed) into x; returns 1 on success. */
@@ -149,8 +150,7 @@ int saw_sim_cmd_lookup(int argc, char **argv)
             fprintf(stderr,
                     "saw-sim lookup: <stdin>:%ld: point (%g, %g, %g, %g) %s the grid "
                     "(tef %g..%g, lef %g..%g, alpha %g..%g deg, V %g..%g m/s)\n",
-                    lineno, x[0], x[1], x[2], x[3],
-                    isnan(x[0] + x[1] + x[2] + x[3]) ? "is not in" : "is outside",
+                    lineno, x[0], x[1], x[2], x[3], isnan(x[0] + x[1] + x[2] + x[3]) ? "is not in" : "is outside",
                     saw_table_axis(t, 0)[0], saw_table_axis(t, 0)[saw_table_axis_len(t, 0) - 1],
                     saw_table_axis(t, 1)[0], saw_table_axis(t, 1)[saw_table_axis_len(t, 1) - 1],
                     saw_table_axis(t, 2)[0], saw_table_axis(t, 2)[saw_table_axis_len(t, 2) - 1],
