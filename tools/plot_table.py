@@ -31,7 +31,7 @@ import argparse
 import os
 import sys
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 AXES = ("tef_deg", "lef_deg", "alpha_deg", "speed_m_s")
 NEEDED = ("rolling_moment", "dM_dtef", "dM_dlef", "status")
 
@@ -50,11 +50,31 @@ def parse_list(text, flag):
     return vals
 
 
+def check_digest(path):
+    """The integrity header and SHA-256 of docs/tables.md ("Integrity"), checked before
+    HDF5 parses the file (libhdf5 is not robust to corrupt metadata)."""
+    import hashlib
+    try:
+        with open(path, "rb") as fh:
+            b = fh.read()
+    except OSError as e:
+        raise TableError(f"{path}: cannot read ({e.strerror})")
+    head = b"saw table\nschema %d\nsha256 " % SCHEMA_VERSION
+    n = len(head)
+    if not b.startswith(head) or len(b) < 512 or b[n + 64:n + 65] != b"\n":
+        raise TableError(f"{path}: no saw schema-{SCHEMA_VERSION} integrity header; "
+                         "regenerate with saw-gen sweep")
+    if hashlib.sha256(b[:n] + b[n + 64:]).hexdigest().encode() != b[n:n + 64]:
+        raise TableError(f"{path}: content does not match its SHA-256 digest; "
+                         "regenerate with saw-gen sweep")
+
+
 def load(path):
     """Axes and the needed 4-D datasets [tef][lef][alpha][speed], checked against the
-    schema (version, axes strictly increasing, shapes)."""
+    schema (integrity header, version, axes strictly increasing, shapes)."""
     import h5py
     import numpy as np
+    check_digest(path)
     try:
         f = h5py.File(path, "r")
     except OSError as e:
