@@ -937,8 +937,10 @@ static void virtual_lift(hid_t f)
 
 /* External raw storage on /dev/zero read as lift = 0 (and was accepted); on a FIFO the
  * read hung. Both are refused before any value is read. */
-Test(table, external_storage_refused_without_reading_it, .timeout = 30)
+Test(table, external_storage_refused_without_reading_it)
 {
+    alarm(20); /* a read of the FIFO would hang: SIGALRM fails the test instead (Criterion's
+                  per-test .timeout leaks in its runner under ASan with --jobs 2) */
     snprintf(external_target, sizeof external_target, "/dev/zero");
     edit_and_expect("zero.h5", external_storage,
                     "dataset 'lift' keeps its values in external files: a saw table holds its "
@@ -1065,7 +1067,7 @@ static void long_name(hid_t f)
     nm[300] = '\0';
     put_double(f, nm, 1);
 }
-Test(table, attributes_bounded_before_they_are_read, .timeout = 60)
+Test(table, attributes_bounded_before_they_are_read)
 {
     edit_and_expect("many.h5", many_attributes,
                     "root group has 2021 attributes, more than the 64 a saw table may have");
@@ -1424,7 +1426,7 @@ static void hdf5_edit(const char *p, void (*edit)(hid_t))
     cr_assert_eq(restamp(p), 0);
 }
 
-Test(table, programs_refuse_bad_tables_in_one_line, .timeout = 60)
+Test(table, programs_refuse_bad_tables_in_one_line)
 {
     static const struct {
         const char *name;
@@ -1513,7 +1515,7 @@ Test(table, h5dump_and_h5py_read_a_table_and_its_digest)
 }
 
 /* ---- a short mutation test of a real table (`make mutate` runs 10 000 under ASan) ---- */
-Test(table, mutated_real_table_always_refused, .timeout = 120)
+Test(table, mutated_real_table_always_refused)
 {
     const char *p = pathf("tiny.h5"), *m = pathf("mutated.h5"), *errf = pathf("mut-err.txt");
     char cmd[1024], saw_sim[600];
