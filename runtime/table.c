@@ -310,7 +310,7 @@ static int check_integrity(const char *path, const unsigned char *b, size_t len,
     int nd = 0;
     while (nd < 6 && p[nd] >= '0' && p[nd] <= '9')
         schema = schema * 10 + (p[nd++] - '0');
-    if (nd == 0 || p[nd] != '\n')
+    if (nd == 0 || p[nd] != '\n' || (nd > 1 && p[0] == '0'))
         return refuse_file(path, err, "integrity header corrupt: line 2 is not 'schema N'");
     p += nd + 1;
     if (schema != SAW_TABLE_SCHEMA_VERSION)

@@ -837,6 +837,9 @@ Test(table, integrity_header_parsed_strictly)
                   "integrity header corrupt: byte 300 of the 512-byte user block must be zero");
     header_expect("upper.h5", 26, "ABCDEF", 0, "the digest must be 64 lowercase hex digits");
     header_expect("line2.h5", 10, "schemb", 1, "line 2 is not 'schema N'");
+    header_expect("lead0.h5", 17,
+                  "02\nsha256 0000000000000000000000000000000000000000000000000000000000000000\n",
+                  1, "line 2 is not 'schema N'"); /* "schema 02": one schema, one spelling */
     header_expect("line3.h5", 19, "sha257", 0, "line 3 is not 'sha256' and the digest");
     header_expect("nl.h5", 90, " ", 1, "no newline after the digest");
 }
