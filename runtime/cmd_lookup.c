@@ -95,9 +95,10 @@ int saw_sim_cmd_lookup(int argc, char **argv)
     saw_error err;
     saw_error_clear(&err);
     saw_table *t = NULL;
-    if (saw_table_load_for_config(&t, path, config, &err) != SAW_OK) {
+    int rc = saw_table_load_for_config(&t, path, config, &err);
+    if (rc != SAW_OK) {
         fprintf(stderr, "saw-sim lookup: %s\n", err.msg);
-        return 2;
+        return rc == SAW_E_NOMEM ? 1 : 2; /* a table that cannot be used is bad input */
     }
     const saw_table_column *cols = saw_table_columns();
     if (!json) {

@@ -404,13 +404,55 @@ Test(sweep, bad_axis_refused_with_reason)
     }
 }
 
+/* A grid the table loader would refuse (here a speed whose dynamic pressure underflows, so
+ * the Cl columns would be 0/0): refused by the loader's own check before any point is
+ * solved, by the library and by the program (exit 2, one line, no file). */
+static void count_progress(long done, long total, void *ctx)
+{
+    (void)done, (void)total;
+    ++*(long *)ctx;
+}
+
+Test(sweep, grid_the_loader_would_refuse_is_refused_before_solving)
+{
+    const char *grid = "tef_deg = -6:6:6\nlef_deg = -4, 4\nalpha_deg = 0, 3, 6\n"
+                       "speed_m_s = 1e-200, 20, 40\n";
+    saw_wing w;
+    load_wing(&w, grid, NULL, NULL);
+    saw_sweep_options o;
+    saw_sweep_options_default(&o);
+    long calls = 0;
+    o.progress = count_progress;
+    o.progress_ctx = &calls;
+    saw_sweep_result r;
+    saw_error e;
+    cr_assert_eq(saw_sweep_run(&w, &o, &r, &e), SAW_E_INVAL);
+    cr_assert(strstr(e.msg, "axis 'speed_m_s'[0] = 1e-200 m/s: the Cl columns divide by 1/2 rho "
+                            "V^2 S b = 0 N m, which must lie in [1e-100, 1e100]"),
+              "%s", e.msg);
+    cr_assert_eq(calls, 0, "points were solved before the refusal");
+    cr_assert_null(r.data);
+    saw_config_free(&w);
+
+    write_config("slow.ini", grid);
+    char args[1024], err[1024], p[400];
+    snprintf(args, sizeof args, "sweep --config %s/slow.ini -o %s/slow.h5", dir, dir);
+    cr_assert_eq(saw_gen(args, err, sizeof err), 2, "%s", err);
+    const char *nl = strchr(err, '\n');
+    cr_assert(nl && nl[1] == '\0', "not one line: %s", err);
+    cr_assert(strncmp(err, "saw-gen sweep: ", 15) == 0 && strstr(err, "slow.ini: axis 'speed_m_s'"),
+              "%s", err);
+    snprintf(p, sizeof p, "%s/slow.h5", dir);
+    cr_assert_neq(access(p, F_OK), 0, "a refused table was written");
+}
+
 static int count_tmp(void)
 {
     DIR *d = opendir(dir);
     int n = 0;
     struct dirent *e;
     while ((e = readdir(d)))
-        if (strstr(e->d_name, ".tmp."))
+        if (strstr(e->d_name, ".tmp.") || strncmp(e->d_name, ".saw-tmp-", 9) == 0)
             n++;
     closedir(d);
     return n;

@@ -96,9 +96,11 @@ typedef struct saw_sweep_result {
     char config_sha256[65];        /* hash of the wing's canonical config */
 } saw_sweep_result;
 
-/* Sweep the wing's [grid]. Non-converged, diverged and stalled points are recorded (status,
- * iterations, values NaN) and never abort. Returns SAW_E_INTR if *o->stop became nonzero
- * (res is then freed), or a negative code on a real error. */
+/* Sweep the wing's [grid]. A grid or constants the table loader would refuse
+ * (saw_table_check_grid) are refused with SAW_E_INVAL before any point is solved.
+ * Non-converged, diverged and stalled points are recorded (status, iterations, values NaN)
+ * and never abort. Returns SAW_E_INTR if *o->stop became nonzero (res is then freed), or a
+ * negative code on a real error. */
 int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_result *res,
                   saw_error *err);
 void saw_sweep_result_free(saw_sweep_result *res); /* NULL-safe, idempotent */
@@ -109,10 +111,12 @@ void saw_sweep_result_free(saw_sweep_result *res); /* NULL-safe, idempotent */
 void saw_sweep_record(const saw_aero_result *r, double speed_m_s, double rho_kg_m3,
                       double S_m2, double b_m, double Ixx_kgm2, double rec[SAW_TABLE_NOUT]);
 
-/* Write a table file atomically: "<path>.tmp.<pid>" in the target's folder, flushed, closed
- * and renamed onto path; on any failure (or *stop nonzero before the rename) the temporary
- * is removed and an earlier file at path is untouched. Serial: call outside parallel
- * regions (HDF5 is not thread-safe). */
+/* Write a table file atomically: a temporary in a private folder next to path (saw/io.h),
+ * closed, stamped with its integrity header (saw_table_stamp), fsync'ed and renamed onto
+ * path; on any failure (or *stop nonzero before the rename) the temporary is removed and an
+ * earlier file at path is untouched. A grid, constants or node values the loader would
+ * refuse (saw_table_check_grid, saw_table_check_nodes) are refused with SAW_E_INVAL before
+ * anything is created. Serial: call outside parallel regions (HDF5 is not thread-safe). */
 int saw_sweep_write(const char *path, const saw_sweep_grid *g, const double *data,
                     const int32_t *status, const int32_t *iterations, const saw_sweep_attrs *a,
                     volatile sig_atomic_t *stop, saw_error *err);
