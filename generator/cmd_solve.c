@@ -23,7 +23,7 @@ static void help(FILE *f)
 {
     fprintf(f,
             "usage: " NAME " [--config F] --tef-deg D --lef-deg D --alpha-deg A --speed-m-s V\n"
-            "                     [--p-rad-s P] [--wg-m-s W] [--stations FILE.csv] [--json]\n"
+            "                     [--p-rad-s P] [--wg-m-s W] [--stations FILE.csv] [--json [--digits N]]\n"
             "\n"
             "Nonlinear static aeroelastic solve of the right semi-wing (Newton with the analytic\n"
             "tangent, or the config's fixed-point method). Prints the semi-wing lift [N], rolling\n"
@@ -43,6 +43,8 @@ static void help(FILE *f)
             "  --stations FILE   write per-station s_m, y_m, w_m, theta_deg, alpha_n_deg, cl,\n"
             "                    lift_N_m (normal force per EA length) as CSV   [default: none]\n"
             "  --json            machine-readable output on stdout     [default: text]\n"
+            "  --digits N        significant digits of the JSON numbers, 1..17 (17: every\n"
+            "                    double exactly, as the bindings return it)  [default 12]\n"
             "  --help            this text\n"
             "\n"
             "exit status: 0 converged (or stalled: flagged), 1 not converged or diverged,\n"
@@ -56,10 +58,10 @@ static int bad(const char *msg)
 }
 
 /* JSON has no NaN: print null. */
-static void json_num(FILE *f, const char *key, double v, int last)
+static void json_num(FILE *f, const char *key, double v, int digits, int last)
 {
     if (isfinite(v))
-        fprintf(f, "  \"%s\": %.12g%s\n", key, v, last ? "" : ",");
+        fprintf(f, "  \"%s\": %.*g%s\n", key, digits, v, last ? "" : ",");
     else
         fprintf(f, "  \"%s\": null%s\n", key, last ? "" : ",");
 }
@@ -91,11 +93,11 @@ int saw_gen_cmd_solve(int argc, char **argv)
         {"speed-m-s", required_argument, NULL, 'v'}, {"p-rad-s", required_argument, NULL, 'p'},
         {"wg-m-s", required_argument, NULL, 'g'},   {"stations", required_argument, NULL, 's'},
         {"json", no_argument, NULL, 'j'},           {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0},
+        {"digits", required_argument, NULL, 'd'},   {NULL, 0, NULL, 0},
     };
     const char *cfg = DEFAULT_CONFIG, *stations = NULL;
     saw_aero_point pt = {0};
-    int have[4] = {0}, json = 0, c;
+    int have[4] = {0}, json = 0, digits = 12, c;
     saw_error err;
     saw_error_clear(&err);
     opterr = 0;
@@ -108,6 +110,10 @@ int saw_gen_cmd_solve(int argc, char **argv)
         case 's': stations = optarg; continue;
         case 'j': json = 1; continue;
         case 'h': help(stdout); return 0;
+        case 'd':
+            if (saw_cli_int_range("--digits", optarg, 1, 17, &digits, &err))
+                return bad(err.msg);
+            continue;
         case 't': dst = &pt.tef_deg, flag = "--tef-deg", have[0] = 1; break;
         case 'l': dst = &pt.lef_deg, flag = "--lef-deg", have[1] = 1; break;
         case 'a': dst = &pt.alpha_deg, flag = "--alpha-deg", have[2] = 1; break;
@@ -178,25 +184,25 @@ int saw_gen_cmd_solve(int argc, char **argv)
     if (json) {
         printf("{\n  \"command\": \"solve\",\n  \"config\": ");
         saw_cli_json_str(stdout, cfg);
-        printf(",\n  \"tef_deg\": %.12g,\n  \"lef_deg\": %.12g,\n  \"alpha_deg\": %.12g,\n", pt.tef_deg,
-               pt.lef_deg, pt.alpha_deg);
-        printf("  \"speed_m_s\": %.12g,\n  \"p_rad_s\": %.12g,\n  \"wg_m_s\": %.12g,\n", pt.speed_m_s, pt.p_rad_s,
-               pt.wg_m_s);
+        printf(",\n  \"tef_deg\": %.*g,\n  \"lef_deg\": %.*g,\n  \"alpha_deg\": %.*g,\n", digits,
+               pt.tef_deg, digits, pt.lef_deg, digits, pt.alpha_deg);
+        printf("  \"speed_m_s\": %.*g,\n  \"p_rad_s\": %.*g,\n  \"wg_m_s\": %.*g,\n", digits,
+               pt.speed_m_s, digits, pt.p_rad_s, digits, pt.wg_m_s);
         printf("  \"status\": \"%s\",\n  \"iterations\": %d,\n", sname, r.iterations);
-        json_num(stdout, "residual", r.residual, 0);
-        json_num(stdout, "lift_N", r.lift_N, 0);
-        json_num(stdout, "M_Nm", r.M_Nm, 0);
-        json_num(stdout, "pitch_Nm", r.pitch_Nm, 0);
-        json_num(stdout, "tip_w_m", r.tip_w_m, 0);
-        json_num(stdout, "tip_twist_deg", r.tip_twist_deg, 0);
-        json_num(stdout, "dlift_dtef_N_rad", r.dlift_dtef, 0);
-        json_num(stdout, "dM_dtef_Nm_rad", r.dM_dtef, 0);
-        json_num(stdout, "dlift_dlef_N_rad", r.dlift_dlef, 0);
-        json_num(stdout, "dM_dlef_Nm_rad", r.dM_dlef, 0);
-        json_num(stdout, "dlift_dp_Ns_rad", r.dlift_dp, 0);
-        json_num(stdout, "dM_dp_Nms_rad", r.dM_dp, 0);
-        json_num(stdout, "dlift_dalpha_N_rad", r.dlift_dalpha, 0);
-        json_num(stdout, "dM_dalpha_Nm_rad", r.dM_dalpha, 1);
+        json_num(stdout, "residual", r.residual, digits, 0);
+        json_num(stdout, "lift_N", r.lift_N, digits, 0);
+        json_num(stdout, "M_Nm", r.M_Nm, digits, 0);
+        json_num(stdout, "pitch_Nm", r.pitch_Nm, digits, 0);
+        json_num(stdout, "tip_w_m", r.tip_w_m, digits, 0);
+        json_num(stdout, "tip_twist_deg", r.tip_twist_deg, digits, 0);
+        json_num(stdout, "dlift_dtef_N_rad", r.dlift_dtef, digits, 0);
+        json_num(stdout, "dM_dtef_Nm_rad", r.dM_dtef, digits, 0);
+        json_num(stdout, "dlift_dlef_N_rad", r.dlift_dlef, digits, 0);
+        json_num(stdout, "dM_dlef_Nm_rad", r.dM_dlef, digits, 0);
+        json_num(stdout, "dlift_dp_Ns_rad", r.dlift_dp, digits, 0);
+        json_num(stdout, "dM_dp_Nms_rad", r.dM_dp, digits, 0);
+        json_num(stdout, "dlift_dalpha_N_rad", r.dlift_dalpha, digits, 0);
+        json_num(stdout, "dM_dalpha_Nm_rad", r.dM_dalpha, digits, 1);
         printf("}\n");
     } else {
         printf("%s: tef %g deg, lef %g deg, alpha %g deg, V %g m/s, p %g rad/s, wg %g m/s\n", cfg, pt.tef_deg,

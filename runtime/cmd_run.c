@@ -55,6 +55,8 @@ static void usage(FILE *f)
             "                       columns: t_s, V_m_s, q_Pa, alpha_deg, p_ref_deg_s, p_deg_s,\n"
             "                       phi_deg, cmd/deflection of each surface [deg], L_Nm,\n"
             "                       u_g_m_s, w_g_m_s, p_g_deg_s, te_reversed, B_te/B_le [1/s^2]\n"
+            "      --digits N       significant digits of the CSV numbers, 1..17 (17: every\n"
+            "                       double exactly, as the bindings return it)  [default 10]\n"
             "      --json           summary as one JSON object on stdout\n"
             "  -h, --help           this help\n"
             "\n"
@@ -156,7 +158,7 @@ static void summary_text(FILE *f, const saw_scenario *sc, const saw_sim *sim,
             (unsigned long long)m->clamped[3], (unsigned long long)m->bad_cells);
 }
 
-static int write_csv(const char *path, const saw_sim_trace *tr, saw_error *err)
+static int write_csv(const char *path, const saw_sim_trace *tr, int digits, saw_error *err)
 {
     saw_io_out o;
     int rc = saw_io_out_begin(&o, path, 1, err);
@@ -172,7 +174,7 @@ static int write_csv(const char *path, const saw_sim_trace *tr, saw_error *err)
         }
         const double *r = tr->rows + i * SAW_SIM_NCOL;
         for (int c = 0; c < SAW_SIM_NCOL; c++)
-            fprintf(o.fp, "%s%.10g", c ? "," : "", r[c]);
+            fprintf(o.fp, "%s%.*g", c ? "," : "", digits, r[c]);
         fputc('\n', o.fp);
     }
     return saw_io_out_commit(&o, err);
@@ -186,9 +188,9 @@ int saw_sim_cmd_run(int argc, char **argv)
         {"config", required_argument, NULL, 'c'}, {"seed", required_argument, NULL, 'K'},
         {"run", required_argument, NULL, 'R'},    {"output", required_argument, NULL, 'o'},
         {"json", no_argument, NULL, 'j'},         {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0}};
+        {"digits", required_argument, NULL, 'D'}, {NULL, 0, NULL, 0}};
     const char *tpath = NULL, *spath = NULL, *cpath = NULL, *out = NULL;
-    int strategy = -1, mode = -1, json = 0, seed = -1, runi = 0;
+    int strategy = -1, mode = -1, json = 0, seed = -1, runi = 0, digits = 10;
     saw_error err = {0};
     optind = 1;
     opterr = 0;
@@ -201,6 +203,12 @@ int saw_sim_cmd_run(int argc, char **argv)
         case 'o': out = optarg; break;
         case 'j': json = 1; break;
         case 'h': usage(stdout); return 0;
+        case 'D':
+            if (saw_cli_int_range("--digits", optarg, 1, 17, &digits, &err)) {
+                fprintf(stderr, "saw-sim run: %s\n", err.msg);
+                return 2;
+            }
+            break;
         case 'S':
             if ((strategy = saw_scenario_strategy_parse(optarg)) < 0) {
                 fprintf(stderr, "saw-sim run: --strategy: must be te, le, te-reversal or "
@@ -330,7 +338,7 @@ int saw_sim_cmd_run(int argc, char **argv)
         status = 1;
         goto done;
     }
-    if (write_csv(out, &tr, &err)) {
+    if (write_csv(out, &tr, digits, &err)) {
         status = 1;
         goto done;
     }

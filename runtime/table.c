@@ -928,3 +928,85 @@ int saw_table_load_for_config(saw_table **out, const char *path, const char *con
     }
     return saw_table_load(out, path, &lo, err);
 }
+
+/* ---------------------------------------------------------------------------------------
+ * Batches (for the language bindings: one call per array of points)
+ * ------------------------------------------------------------------------------------- */
+
+/* The refusal message of saw-sim lookup, without the line number (the caller knows the
+ * point's index in its own numbering). */
+static int refused(const saw_table *t, const double x[SAW_TABLE_NAXES], saw_error *err)
+{
+    const axis_info *ai = t->ai;
+    return saw_error_set(err, SAW_E_DOMAIN,
+                         "point (%g, %g, %g, %g) %s the grid (tef %g..%g, lef %g..%g, alpha "
+                         "%g..%g deg, V %g..%g m/s)",
+                         x[0], x[1], x[2], x[3],
+                         isnan(x[0] + x[1] + x[2] + x[3]) ? "is not in" : "is outside",
+                         ai[0].lo, ai[0].hi, ai[1].lo, ai[1].hi, ai[2].lo, ai[2].hi, ai[3].lo,
+                         ai[3].hi);
+}
+
+/* Prefetch the 16 records of the cell that x falls in (clamped to the grid), for a query a
+ * few points ahead: a random query's 8 pairs of records are 40-odd cache lines from
+ * anywhere in the table, and fetching the next points' lines while this one is summed
+ * overlaps their latencies. Reads the cursor's remembered cells as hints, changes nothing;
+ * a NaN coordinate prefetches nothing. */
+static inline void prefetch_cell(const saw_table *t, const saw_table_cursor *c,
+                                 const double x[SAW_TABLE_NAXES])
+{
+    int cell[SAW_TABLE_NAXES];
+    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+        const axis_info *ax = &t->ai[a];
+        double xa = x[a];
+        if (isnan(xa))
+            return;
+        xa = xa < ax->lo ? ax->lo : xa > ax->hi ? ax->hi : xa;
+        cell[a] = bracket(ax, xa, c->cell[a]);
+    }
+    const double *base =
+        t->data + node_index(t, cell[0], cell[1], cell[2], cell[3]) * SAW_TABLE_NOUT;
+    for (int q = 0; q < 16; q += 2) {
+        const char *p = (const char *)(base + t->off[q]);
+        const char *end = (const char *)(base + t->off[q + 1] + SAW_TABLE_NOUT) - 1;
+        for (; p < end; p += 64)
+            __builtin_prefetch(p, 0, 0);
+        __builtin_prefetch(end, 0, 0);
+    }
+}
+
+#define BATCH_AHEAD 4 /* points prefetched ahead */
+
+int saw_table_interp_batch(const saw_table *t, saw_table_cursor *c, size_t n,
+                           const double *const x[SAW_TABLE_NAXES],
+                           const size_t xstride[SAW_TABLE_NAXES],
+                           double *const out[SAW_TABLE_NOUT], int32_t *flags, size_t *n_done,
+                           saw_error *err)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (BATCH_AHEAD && i + BATCH_AHEAD < n) {
+            const size_t j = i + BATCH_AHEAD;
+            const double xj[SAW_TABLE_NAXES] = {x[0][j * xstride[0]], x[1][j * xstride[1]],
+                                                x[2][j * xstride[2]], x[3][j * xstride[3]]};
+            prefetch_cell(t, c, xj);
+        }
+        const double xi[SAW_TABLE_NAXES] = {x[0][i * xstride[0]], x[1][i * xstride[1]],
+                                            x[2][i * xstride[2]], x[3][i * xstride[3]]};
+        double y[SAW_TABLE_NOUT];
+        const int f = t->interp(t, c, xi, y);
+        if (f < 0) {
+            if (n_done)
+                *n_done = i;
+            return refused(t, xi, err);
+        }
+        for (int k = 0; k < SAW_TABLE_NOUT; k++)
+            if (out[k])
+                out[k][i] = y[k];
+        if (flags)
+            flags[i] = f;
+    }
+    if (n_done)
+        *n_done = n;
+    return SAW_OK;
+}
