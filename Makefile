@@ -213,8 +213,11 @@ $(BUILD)/%.so: $(BUILD)/%.so.$(SO_MAJOR)
 
 # `make install PREFIX=<tmp>`, then a program outside the tree built with pkg-config only.
 .PHONY: test-install
-test-install: all
-	sh tools/test-install.sh $(abspath $(BUILD)) $(abspath tables/default.h5)
+test-install: all tables/default.h5
+	@tmp=$$(mktemp -d /tmp/saw-install.XXXXXX) && \
+	  $(MAKE) --no-print-directory -s install PREFIX=$$tmp/prefix DESTDIR= > $$tmp/install.log && \
+	  sh tools/test-install.sh $$tmp $(abspath tables/default.h5) $(abspath tables/default.ini); \
+	  rc=$$?; rm -rf $$tmp; exit $$rc
 
 # ---- bindings: MATLAB/Octave MEX files and the Python package (docs/bindings.md) --------
 # Octave's mkoctfile builds the MEX files into $(BUILD)/octave (MATLAB: see the doc). The

@@ -6,7 +6,10 @@
  * Lives in the generator library: it needs the solver (LAPACKE).
  *
  * Every point is solved from a cold start (d0 = NULL), exactly as `saw-gen solve` solves
- * it, so a point gives the same bits here as there whatever the other points of the call.
+ * it, so a point gives the same bits here as there whatever the other points of the call --
+ * provided BLAS runs on one thread, as in saw's programs (saw_cli_init): a threaded
+ * OpenBLAS rounds the LU factorizations of the sections and of the tangent differently,
+ * about 1e-13 relative. The bindings pin OpenBLAS to one thread around each call.
  * The solver keeps the factored sections of recent (tef, lef) pairs (saw/aero.h), so
  * points that share their surface deflections are cheap; a new pair costs a few ms.
  *

@@ -32,6 +32,28 @@
 
 #define DEFAULT_CONFIG "tables/default.ini"
 
+/* OpenBLAS on one thread around every solver call, as saw's programs run it (saw_cli_init):
+ * a threaded BLAS rounds the LU factorizations differently (~1e-13 relative), and the
+ * results must be the programs' bits. The interpreter's own setting is restored after each
+ * call (no error is raised in between). Weak: absent when BLAS is not OpenBLAS. */
+extern int openblas_get_num_threads(void) __attribute__((weak));
+extern void openblas_set_num_threads(int n) __attribute__((weak));
+
+static int blas_pin(void)
+{
+    if (!openblas_get_num_threads || !openblas_set_num_threads)
+        return 0;
+    const int n = openblas_get_num_threads();
+    openblas_set_num_threads(1);
+    return n;
+}
+
+static void blas_restore(int n)
+{
+    if (n > 0)
+        openblas_set_num_threads(n);
+}
+
 /* The cached model and the identity of the file it was built from. */
 static saw_wingmodel *cached;
 static char cached_path[4096];
@@ -61,7 +83,10 @@ static saw_wingmodel *model(const char *path)
     saw_error err;
     saw_error_clear(&err);
     saw_wingmodel *w = NULL;
-    if (saw_wingmodel_load(&w, path, &err) != SAW_OK)
+    const int nb = blas_pin();
+    const int rc = saw_wingmodel_load(&w, path, &err);
+    blas_restore(nb);
+    if (rc != SAW_OK)
         mex_raise(&err);
     if (have && strlen(path) < sizeof cached_path) {
         cached = w;
@@ -109,8 +134,11 @@ static mxArray *solve(const char *fn, saw_wingmodel *w, const mxArray *const *in
     saw_error err;
     saw_error_clear(&err);
     size_t done;
-    if (saw_wingmodel_solve(w, n, x, stride, out, (int32_t *)mxGetData(st),
-                            (int32_t *)mxGetData(it), &done, &err) != SAW_OK) {
+    const int nb = blas_pin();
+    const int rc = saw_wingmodel_solve(w, n, x, stride, out, (int32_t *)mxGetData(st),
+                                       (int32_t *)mxGetData(it), &done, &err);
+    blas_restore(nb);
+    if (rc != SAW_OK) {
         if (n > 1)
             saw_error_prefix(&err, "index %zu", done + 1);
         mex_raise(&err);
@@ -192,7 +220,10 @@ static void do_speeds(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
         saw_aero_speeds sp;
         saw_error err;
         saw_error_clear(&err);
-        if (saw_wingmodel_speeds(w, alpha[i], &sp, &err) != SAW_OK) {
+        const int nb = blas_pin();
+        const int rc = saw_wingmodel_speeds(w, alpha[i], &sp, &err);
+        blas_restore(nb);
+        if (rc != SAW_OK) {
             if (n > 1)
                 saw_error_prefix(&err, "index %zu", i + 1);
             mex_raise(&err);
@@ -225,7 +256,10 @@ static void do_modes(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
     double *split = mxMalloc(3 * (size_t)count * sizeof *split);
     saw_error err;
     saw_error_clear(&err);
-    if (saw_wingmodel_modes(w, count, mxGetPr(f), mxGetPr(sh), split, &err) != SAW_OK)
+    const int nb = blas_pin();
+    const int rc = saw_wingmodel_modes(w, count, mxGetPr(f), mxGetPr(sh), split, &err);
+    blas_restore(nb);
+    if (rc != SAW_OK)
         mex_raise(&err);
     mxSetField(s, 0, "freq_hz", f);
     mxSetField(s, 0, "shapes", sh);

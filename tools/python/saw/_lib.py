@@ -10,8 +10,10 @@ Where the libraries are looked for, first match wins:
   4. the system's loader (ld.so.conf, $LD_LIBRARY_PATH) by soname.
 """
 
+import contextlib
 import ctypes
 import os
+import threading
 from ctypes import (POINTER, Structure, c_char, c_char_p, c_double, c_int, c_int32, c_int64,
                     c_long, c_size_t, c_uint64, c_void_p)
 
@@ -225,18 +227,45 @@ MC_DISP_NAMES = tuple(s.decode() for s in (c_char_p * MC_NDISP).in_dll(rt, "saw_
 
 _gen = None
 WM_INPUTS = WM_OUTPUTS = None  # set by gen()
+_blas_get = _blas_set = None  # OpenBLAS's thread-count functions, when BLAS is OpenBLAS
+_blas_lock = threading.Lock()
 
 
 def gen():
     """libsaw_gen, loaded on first use."""
-    global _gen, WM_INPUTS, WM_OUTPUTS
+    global _gen, WM_INPUTS, WM_OUTPUTS, _blas_get, _blas_set
     if _gen is None:
         g = _load("libsaw_gen")
         _gen_protos(g)
+        try:  # looked up through libsaw_gen's dependencies (its LAPACK's BLAS)
+            _blas_get = _proto(g, "openblas_get_num_threads", c_int)
+            _blas_set = _proto(g, "openblas_set_num_threads", None, c_int)
+        except AttributeError:
+            _blas_get = _blas_set = None
         WM_INPUTS = tuple(s.decode() for s in (c_char_p * WM_NIN).in_dll(g, "saw_wingmodel_input_names"))
         WM_OUTPUTS = tuple(s.decode() for s in (c_char_p * WM_NOUT).in_dll(g, "saw_wingmodel_output_names"))
         _gen = g
     return _gen
+
+
+@contextlib.contextmanager
+def one_blas_thread():
+    """OpenBLAS on one thread for the duration of a solver call, as saw's programs run it: a
+    threaded BLAS rounds the LU factorizations differently (~1e-13 relative), and the
+    results must be the programs' bits. The previous setting (numpy's too: it is the same
+    library) is restored after the call; the lock keeps concurrent calls from restoring
+    each other's setting too early, so solver calls from several threads run one at a
+    time."""
+    with _blas_lock:
+        if _blas_set is None:
+            yield
+            return
+        n = _blas_get()
+        _blas_set(1)
+        try:
+            yield
+        finally:
+            _blas_set(n)
 
 
 def path_arg(p):

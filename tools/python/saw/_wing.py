@@ -23,8 +23,9 @@ class Wing:
         g = _lib.gen()
         self._w = ctypes.c_void_p()
         err = _lib.Error()
-        _lib.check(g.saw_wingmodel_load(ctypes.byref(self._w), _lib.path_arg(config),
-                                        ctypes.byref(err)), err)
+        with _lib.one_blas_thread():
+            rc = g.saw_wingmodel_load(ctypes.byref(self._w), _lib.path_arg(config), ctypes.byref(err))
+        _lib.check(rc, err)
         self.path = config
         self.sha256 = g.saw_wingmodel_sha256(self._w).decode()
         self.canonical = g.saw_wingmodel_canonical(self._w).decode("utf-8", "replace")
@@ -75,9 +76,10 @@ class Wing:
         iters = np.empty(n, dtype=np.int32)
         err = _lib.Error()
         done = ctypes.c_size_t()
-        rc = g.saw_wingmodel_solve(w, n, pointers(xs), sizes(strides), pointers(list(out)),
-                                   status.ctypes.data, iters.ctypes.data, ctypes.byref(done),
-                                   ctypes.byref(err))
+        with _lib.one_blas_thread():
+            rc = g.saw_wingmodel_solve(w, n, pointers(xs), sizes(strides), pointers(list(out)),
+                                       status.ctypes.data, iters.ctypes.data, ctypes.byref(done),
+                                       ctypes.byref(err))
         if rc != 0:
             _lib.raise_error(rc, err, index_text(shape, done.value) if n > 1 else None)
         res = {name: out[k].reshape(shape) for k, name in enumerate(_lib.WM_OUTPUTS)}
@@ -98,7 +100,8 @@ class Wing:
         sp = _lib.Speeds()
         err = _lib.Error()
         for i, x in enumerate(a.reshape(-1)):
-            rc = g.saw_wingmodel_speeds(w, float(x), ctypes.byref(sp), ctypes.byref(err))
+            with _lib.one_blas_thread():
+                rc = g.saw_wingmodel_speeds(w, float(x), ctypes.byref(sp), ctypes.byref(err))
             if rc != 0:
                 _lib.raise_error(rc, err, index_text(a.shape, i) if a.size > 1 else None)
             for name in names:
@@ -118,8 +121,10 @@ class Wing:
         shapes = np.empty((max(count, 0), nd))  # row k = shape k (C's column-major ndof x count)
         split = np.empty((max(count, 0), 3))
         err = _lib.Error()
-        _lib.check(g.saw_wingmodel_modes(w, count, freq.ctypes.data, shapes.ctypes.data,
-                                         split.ctypes.data, ctypes.byref(err)), err)
+        with _lib.one_blas_thread():
+            rc = g.saw_wingmodel_modes(w, count, freq.ctypes.data, shapes.ctypes.data,
+                                       split.ctypes.data, ctypes.byref(err))
+        _lib.check(rc, err)
         return {"freq_hz": freq, "shapes": shapes.T.copy(), "ke_bending": split[:, 0].copy(),
                 "ke_torsion": split[:, 1].copy(), "ke_coupling": split[:, 2].copy()}
 
