@@ -230,7 +230,7 @@ PYTHON    ?= /usr/bin/python3
 OCT_DIR   := $(BUILD)/octave
 MEX_CFLAGS := -O2 -g -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Werror -Wno-unused-parameter \
               -Iinclude
-MEX_RPATH  := -Wl,-rpath,'$$ORIGIN/..' -Wl,-rpath,'$$ORIGIN/../../../lib'
+MEX_RPATH  := -Wl,-rpath,'\$$ORIGIN/..' -Wl,-rpath,'\$$ORIGIN/../../../lib'
 MEX_WING   := aerobeamsaw saw_solve saw_speeds saw_modes
 MEX_FILES  := $(OCT_DIR)/saw_table.mex $(patsubst %,$(OCT_DIR)/%.mex,$(MEX_WING))
 HAVE_OCTAVE := $(shell command -v $(MKOCTFILE) >/dev/null 2>&1 && command -v octave >/dev/null 2>&1 && echo yes)

@@ -9,7 +9,10 @@
  * arrays from mxCreate* are reclaimed by the interpreter when the call ends, so they may
  * be left. Messages are saw's one-line err.msg; the identifier is "saw:<code>" with the
  * code's name in lower case ("saw:domain" for SAW_E_DOMAIN), "saw:usage" for bad
- * arguments.
+ * arguments. Octave puts the MEX function's name before the message ("saw_solve: ..."),
+ * as for all its errors; MATLAB names it in the report's header instead, so there usage
+ * messages start with the function's name themselves. The .m wrappers over saw_table
+ * (saw_lookup, saw_run, saw_mc) put their own name in place of "saw_table".
  */
 #ifndef SAW_MEX_H
 #define SAW_MEX_H
@@ -47,21 +50,29 @@ static inline void mex_usage(const char *fn, const char *fmt, ...)
     char msg[SAW_ERROR_MSG_MAX];
     va_list ap;
     va_start(ap, fmt);
+#ifdef HAVE_OCTAVE /* Octave's mex.h: it prefixes the MEX function's name itself */
+    int n = 0;
+    (void)fn;
+#else
     int n = snprintf(msg, sizeof msg, "%s: ", fn);
+#endif
     vsnprintf(msg + n, sizeof msg - (size_t)n, fmt, ap);
     va_end(ap);
     mexErrMsgIdAndTxt("saw:usage", "%s", msg);
     __builtin_unreachable();
 }
 
-/* A char row vector argument as a C string (mxFree'd by the interpreter at the end of the
- * call if not freed before). */
+/* A char row vector argument as a C string in mxMalloc'd memory (reclaimed when the call
+ * ends, also when it ends in an error). Not mxArrayToString: Octave allocates its result
+ * with plain malloc, which nothing reclaims (80 bytes lost per call, measured). A UTF-16
+ * code unit of MATLAB's takes at most 3 bytes in the locale's UTF-8. */
 static inline char *mex_string(const char *fn, const char *what, const mxArray *a)
 {
     if (!mxIsChar(a) || mxGetNumberOfDimensions(a) > 2 || (mxGetM(a) > 1))
         mex_usage(fn, "%s: expected a character row vector", what);
-    char *s = mxArrayToString(a);
-    if (!s)
+    const size_t cap = 3 * mxGetNumberOfElements(a) + 1;
+    char *s = mxMalloc(cap);
+    if (mxGetString(a, s, (mwSize)cap) != 0)
         mex_usage(fn, "%s: not a valid string", what);
     return s;
 }

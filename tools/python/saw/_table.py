@@ -100,16 +100,17 @@ class Table:
                 raise KeyError("%r is not an output of the table (%s)" % (name, ", ".join(self.outputs)))
         want = [k for k, name in enumerate(self.outputs) if name in names]
         out = np.empty((len(want), n))
-        rows = [None] * _lib.NOUT
+        rows = (ctypes.c_void_p * _lib.NOUT)()  # output k's row, NULL if not wanted
+        base = out.ctypes.data
         for j, k in enumerate(want):
-            rows[k] = out[j]
+            rows[k] = base + j * n * out.itemsize
         flags = np.empty(n, dtype=np.int32)
         cur = _lib.Cursor()
         _lib.rt.saw_table_cursor_init(ctypes.byref(cur), 1 if refuse else 0)
         err = _lib.Error()
         done = ctypes.c_size_t()
         rc = _lib.rt.saw_table_interp_batch(t, ctypes.byref(cur), n, pointers(xs), sizes(strides),
-                                            pointers(rows), flags.ctypes.data, ctypes.byref(done),
+                                            rows, flags.ctypes.data, ctypes.byref(done),
                                             ctypes.byref(err))
         if rc != 0:
             _lib.raise_error(rc, err, index_text(shape, done.value))

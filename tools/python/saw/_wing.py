@@ -77,7 +77,9 @@ class Wing:
         err = _lib.Error()
         done = ctypes.c_size_t()
         with _lib.one_blas_thread():
-            rc = g.saw_wingmodel_solve(w, n, pointers(xs), sizes(strides), pointers(list(out)),
+            rows = (ctypes.c_void_p * _lib.WM_NOUT)(*[out.ctypes.data + k * n * out.itemsize
+                                                       for k in range(_lib.WM_NOUT)])
+            rc = g.saw_wingmodel_solve(w, n, pointers(xs), sizes(strides), rows,
                                        status.ctypes.data, iters.ctypes.data, ctypes.byref(done),
                                        ctypes.byref(err))
         if rc != 0:
