@@ -14,21 +14,24 @@
 #include "saw/beam.h"
 
 struct saw_wingmodel {
-    saw_wing wing;        /* the parsed config (owned) */
-    char sha256[65];      /* its canonical hash */
-    char *canonical;      /* its canonical text (owned) */
+    saw_wing wing;   /* the parsed config (owned) */
+    char sha256[65]; /* its canonical hash */
+    char *canonical; /* its canonical text (owned) */
     saw_aero_model *model;
     saw_aero_solver *solver;
-    saw_beam *beam;       /* made on the first saw_wingmodel_modes */
+    saw_beam *beam; /* made on the first saw_wingmodel_modes */
 };
 
-const char *const saw_wingmodel_input_names[SAW_WM_NIN] = {
-    "tef_deg", "lef_deg", "alpha_deg", "speed_m_s", "p_rad_s", "wg_m_s"};
+const char *const saw_wingmodel_input_names[SAW_WM_NIN] = {"tef_deg",   "lef_deg", "alpha_deg",
+                                                           "speed_m_s", "p_rad_s", "wg_m_s"};
 
 const char *const saw_wingmodel_output_names[SAW_WM_NOUT] = {
-    "lift_N",           "M_Nm",           "pitch_Nm",           "tip_w_m",
-    "tip_twist_deg",    "dlift_dtef_N_rad", "dM_dtef_Nm_rad",   "dlift_dlef_N_rad",
-    "dM_dlef_Nm_rad",   "dlift_dp_Ns_rad", "dM_dp_Nms_rad",     "dlift_dalpha_N_rad",
+    "lift_N",           "M_Nm",
+    "pitch_Nm",         "tip_w_m",
+    "tip_twist_deg",    "dlift_dtef_N_rad",
+    "dM_dtef_Nm_rad",   "dlift_dlef_N_rad",
+    "dM_dlef_Nm_rad",   "dlift_dp_Ns_rad",
+    "dM_dp_Nms_rad",    "dlift_dalpha_N_rad",
     "dM_dalpha_Nm_rad", "residual"};
 
 int saw_wingmodel_load(saw_wingmodel **out, const char *config_path, saw_error *err)
@@ -69,9 +72,18 @@ void saw_wingmodel_free(saw_wingmodel *w)
     free(w);
 }
 
-const saw_wing *saw_wingmodel_wing(const saw_wingmodel *w) { return &w->wing; }
-const char *saw_wingmodel_sha256(const saw_wingmodel *w) { return w->sha256; }
-const char *saw_wingmodel_canonical(const saw_wingmodel *w) { return w->canonical; }
+const saw_wing *saw_wingmodel_wing(const saw_wingmodel *w)
+{
+    return &w->wing;
+}
+const char *saw_wingmodel_sha256(const saw_wingmodel *w)
+{
+    return w->sha256;
+}
+const char *saw_wingmodel_canonical(const saw_wingmodel *w)
+{
+    return w->canonical;
+}
 
 /* The outputs of one result in SAW_WM_* order. */
 static void result_row(const saw_aero_result *r, double v[SAW_WM_NOUT])
@@ -129,8 +141,7 @@ int saw_wingmodel_solve(saw_wingmodel *w, size_t n, const double *const in[SAW_W
     return SAW_OK;
 }
 
-int saw_wingmodel_speeds(saw_wingmodel *w, double alpha_deg, saw_aero_speeds *out,
-                         saw_error *err)
+int saw_wingmodel_speeds(saw_wingmodel *w, double alpha_deg, saw_aero_speeds *out, saw_error *err)
 {
     return saw_aero_speeds_find(w->solver, alpha_deg, out, err);
 }
@@ -140,18 +151,22 @@ static int beam(saw_wingmodel *w, saw_error *err)
     return w->beam ? SAW_OK : saw_beam_create_from_wing(&w->beam, &w->wing, err);
 }
 
-int saw_wingmodel_ndof(const saw_wingmodel *w) { return 3 * w->wing.n_sections; }
+int saw_wingmodel_ndof(const saw_wingmodel *w)
+{
+    return 3 * w->wing.n_sections;
+}
 
-int saw_wingmodel_modes(saw_wingmodel *w, int count, double *freq_hz, double *shapes,
-                        double *split, saw_error *err)
+int saw_wingmodel_modes(saw_wingmodel *w, int count, double *freq_hz, double *shapes, double *split,
+                        saw_error *err)
 {
     int rc = beam(w, err);
     if (rc != SAW_OK)
         return rc;
     const int nd = saw_beam_ndof(w->beam);
     if (count < 1 || count > nd)
-        return saw_error_set(err, SAW_E_INVAL, "modes: count must be in 1..%d (3 x %d beams), got %d",
-                             nd, saw_beam_nel(w->beam), count);
+        return saw_error_set(err, SAW_E_INVAL,
+                             "modes: count must be in 1..%d (3 x %d beams), got %d", nd,
+                             saw_beam_nel(w->beam), count);
     /* Always with the shapes, as saw-gen modes asks for them: the eigenvalues of a solve
      * without eigenvectors need not be the same bits. */
     double *phi = shapes;

@@ -14,11 +14,11 @@
 #include <string.h>
 
 struct saw_flight {
-    saw_scenario sc;      /* parsed scenario with its overrides (owned) */
-    saw_sim *sim;         /* the simulation on the caller's table */
-    double *rows;         /* trace buffer, max_rows x SAW_SIM_NCOL */
-    saw_sim_trace trace;  /* the last run's trace (rows points into it) */
-    saw_sim_metrics m;    /* the last run's metrics */
+    saw_scenario sc;     /* parsed scenario with its overrides (owned) */
+    saw_sim *sim;        /* the simulation on the caller's table */
+    double *rows;        /* trace buffer, max_rows x SAW_SIM_NCOL */
+    saw_sim_trace trace; /* the last run's trace (rows points into it) */
+    saw_sim_metrics m;   /* the last run's metrics */
 };
 
 #define MAX_OVERRIDES 64
@@ -51,8 +51,8 @@ static int parse_overrides(overrides *o, const char *const *items, int n, saw_er
         char *eq = strchr(p, '=');
         char *dot = eq ? memchr(p, '.', (size_t)(eq - p)) : NULL;
         if (!eq || !dot || dot == p || dot + 1 == eq) {
-            saw_error_set(err, SAW_E_INVAL,
-                          "scenario override '%s': expected section.key=value", items[i]);
+            saw_error_set(err, SAW_E_INVAL, "scenario override '%s': expected section.key=value",
+                          items[i]);
             free(o->buf);
             o->buf = NULL;
             return SAW_E_INVAL;
@@ -150,23 +150,41 @@ int saw_flight_run(saw_flight *f, int64_t seed, uint64_t run, saw_error *err)
     return saw_sim_run(f->sim, s, run, NULL, &f->trace, &f->m, err);
 }
 
-size_t saw_flight_rows(const saw_flight *f) { return f->trace.n_rows; }
-const double *saw_flight_trace(const saw_flight *f) { return f->rows; }
-const saw_scenario *saw_flight_scenario(const saw_flight *f) { return &f->sc; }
-const saw_sim *saw_flight_sim(const saw_flight *f) { return f->sim; }
-const saw_sim_metrics *saw_flight_metrics(const saw_flight *f) { return &f->m; }
+size_t saw_flight_rows(const saw_flight *f)
+{
+    return f->trace.n_rows;
+}
+const double *saw_flight_trace(const saw_flight *f)
+{
+    return f->rows;
+}
+const saw_scenario *saw_flight_scenario(const saw_flight *f)
+{
+    return &f->sc;
+}
+const saw_sim *saw_flight_sim(const saw_flight *f)
+{
+    return f->sim;
+}
+const saw_sim_metrics *saw_flight_metrics(const saw_flight *f)
+{
+    return &f->m;
+}
 
 /* ---- named scalars: the keys of saw-sim run --json ---------------------------------- */
 
 static const char *const summary_names[] = {
-    "steps",         "rms_err_deg_s",    "max_err_deg_s", "max_err_settled_deg_s",
-    "settle_worst_s", "windows_tracked", "windows",       "saturated_s",
-    "max_tef_deg",   "max_lef_deg",      "v_te_reversal_m_s", "diverged",
-    "lookups",       "clamped_tef",      "clamped_lef",   "clamped_alpha",
-    "clamped_speed", "bad_cells",        "max_p_deg_s",   "t_end_s"};
+    "steps",          "rms_err_deg_s",   "max_err_deg_s",     "max_err_settled_deg_s",
+    "settle_worst_s", "windows_tracked", "windows",           "saturated_s",
+    "max_tef_deg",    "max_lef_deg",     "v_te_reversal_m_s", "diverged",
+    "lookups",        "clamped_tef",     "clamped_lef",       "clamped_alpha",
+    "clamped_speed",  "bad_cells",       "max_p_deg_s",       "t_end_s"};
 enum { NSUMMARY = sizeof summary_names / sizeof summary_names[0] };
 
-int saw_flight_summary_count(void) { return NSUMMARY; }
+int saw_flight_summary_count(void)
+{
+    return NSUMMARY;
+}
 
 const char *saw_flight_summary_name(int i)
 {
@@ -176,62 +194,56 @@ const char *saw_flight_summary_name(int i)
 double saw_flight_summary_value(const saw_flight *f, int i)
 {
     const saw_sim_metrics *m = &f->m;
-    const double v[NSUMMARY] = {(double)m->steps,
-                                m->rms_err_deg_s,
-                                m->max_err_deg_s,
-                                m->max_err_settled_deg_s,
-                                m->settle_worst_s,
-                                m->n_tracked,
-                                m->n_windows,
-                                m->saturated_s,
-                                m->max_tef_deg,
-                                m->max_lef_deg,
-                                m->v_rev_m_s,
-                                m->diverged,
-                                (double)m->lookups,
-                                (double)m->clamped[0],
-                                (double)m->clamped[1],
-                                (double)m->clamped[2],
-                                (double)m->clamped[3],
-                                (double)m->bad_cells,
-                                m->max_p_deg_s,
-                                m->t_end_s};
+    const double v[NSUMMARY] = {(double)m->steps,      m->rms_err_deg_s,
+                                m->max_err_deg_s,      m->max_err_settled_deg_s,
+                                m->settle_worst_s,     m->n_tracked,
+                                m->n_windows,          m->saturated_s,
+                                m->max_tef_deg,        m->max_lef_deg,
+                                m->v_rev_m_s,          m->diverged,
+                                (double)m->lookups,    (double)m->clamped[0],
+                                (double)m->clamped[1], (double)m->clamped[2],
+                                (double)m->clamped[3], (double)m->bad_cells,
+                                m->max_p_deg_s,        m->t_end_s};
     return i >= 0 && i < NSUMMARY ? v[i] : NAN;
 }
 
-static const char *const window_names[] = {"t0_s",      "t1_s",        "jump_deg_s",
-                                           "settle_s",  "max_err_after_deg_s", "v_min_m_s",
-                                           "v_max_m_s", "rev_margin",  "te_authority",
-                                           "tracked"};
+static const char *const window_names[] = {
+    "t0_s",      "t1_s",      "jump_deg_s", "settle_s",     "max_err_after_deg_s",
+    "v_min_m_s", "v_max_m_s", "rev_margin", "te_authority", "tracked"};
 enum { NWINDOW = sizeof window_names / sizeof window_names[0] };
 
-int saw_flight_window_count(void) { return NWINDOW; }
+int saw_flight_window_count(void)
+{
+    return NWINDOW;
+}
 
 const char *saw_flight_window_name(int j)
 {
     return j >= 0 && j < NWINDOW ? window_names[j] : NULL;
 }
 
-int saw_flight_windows(const saw_flight *f) { return f->m.n_windows; }
+int saw_flight_windows(const saw_flight *f)
+{
+    return f->m.n_windows;
+}
 
 double saw_flight_window_value(const saw_flight *f, int w, int j)
 {
     if (w < 0 || w >= f->m.n_windows || j < 0 || j >= NWINDOW)
         return NAN;
     const saw_sim_window *x = &f->m.win[w];
-    const double v[NWINDOW] = {x->t0_s,      x->t1_s,       x->jump_deg_s,
-                               x->settle_s,  x->max_err_after_deg_s, x->v_min_m_s,
-                               x->v_max_m_s, x->rev_margin, x->te_authority,
-                               x->tracked};
+    const double v[NWINDOW] = {
+        x->t0_s,      x->t1_s,      x->jump_deg_s, x->settle_s,     x->max_err_after_deg_s,
+        x->v_min_m_s, x->v_max_m_s, x->rev_margin, x->te_authority, x->tracked};
     return v[j];
 }
 
 /* ---- Monte Carlo ------------------------------------------------------------------- */
 
 int saw_flight_mc(saw_mc_result **out, const saw_table *t, const char *scenario_path,
-                  const char *const *overrides_, int n_overrides, const char *strategy,
-                  long runs, int64_t seed, int threads, const double *cv, double w20_m_s,
-                  int envelope_max, saw_error *err)
+                  const char *const *overrides_, int n_overrides, const char *strategy, long runs,
+                  int64_t seed, int threads, const double *cv, double w20_m_s, int envelope_max,
+                  saw_error *err)
 {
     *out = NULL;
     int strat;
@@ -239,8 +251,7 @@ int saw_flight_mc(saw_mc_result **out, const saw_table *t, const char *scenario_
     if (rc != SAW_OK)
         return rc;
     if (!isnan(w20_m_s) && !(w20_m_s >= 0 && isfinite(w20_m_s)))
-        return saw_error_set(err, SAW_E_INVAL, "turbulence: W20 must be >= 0 m/s, got %g",
-                             w20_m_s);
+        return saw_error_set(err, SAW_E_INVAL, "turbulence: W20 must be >= 0 m/s, got %g", w20_m_s);
     saw_scenario sc;
     if ((rc = load_scenario(&sc, scenario_path, overrides_, n_overrides, err)) != SAW_OK)
         return rc;
@@ -280,7 +291,10 @@ const double *saw_flight_mc_disp(const saw_mc_result *r, int k)
     return k >= 0 && k < SAW_MC_NDISP ? r->disp + (size_t)k * (size_t)r->runs : NULL;
 }
 
-const int32_t *saw_flight_mc_status(const saw_mc_result *r) { return r->status; }
+const int32_t *saw_flight_mc_status(const saw_mc_result *r)
+{
+    return r->status;
+}
 
 double saw_flight_mc_stat(const saw_mc_result *r, int k, int s)
 {
@@ -302,5 +316,11 @@ int saw_flight_mc_envelope(const saw_mc_result *r, const double **t, const doubl
     return r->n_env;
 }
 
-double saw_flight_mc_v_rev(const saw_mc_result *r) { return r->v_rev_m_s; }
-const char *saw_flight_mc_first_error(const saw_mc_result *r) { return r->first_error; }
+double saw_flight_mc_v_rev(const saw_mc_result *r)
+{
+    return r->v_rev_m_s;
+}
+const char *saw_flight_mc_first_error(const saw_mc_result *r)
+{
+    return r->first_error;
+}

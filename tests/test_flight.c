@@ -63,7 +63,10 @@ static double rounded(double v, int digits)
     return strtod(buf, NULL);
 }
 
-static int same(double a, double b) { return (isnan(a) && isnan(b)) || a == b; }
+static int same(double a, double b)
+{
+    return (isnan(a) && isnan(b)) || a == b;
+}
 
 Test(flight, run_equals_saw_sim_run_to_the_last_bit)
 {
@@ -71,18 +74,20 @@ Test(flight, run_equals_saw_sim_run_to_the_last_bit)
     const char *set[] = {"sim.duration_s=12"};
     saw_flight *f = NULL;
     saw_error e;
-    cr_assert_eq(saw_flight_create(&f, t, "tables/paper.ini", set, 1, "te-reversal", &e), SAW_OK, "%s",
-                 e.msg);
+    cr_assert_eq(saw_flight_create(&f, t, "tables/paper.ini", set, 1, "te-reversal", &e), SAW_OK,
+                 "%s", e.msg);
     cr_assert_eq(saw_flight_run(f, -1, 0, &e), SAW_OK, "%s", e.msg);
 
     char csv[128], js[128], cmd[1024];
     snprintf(csv, sizeof csv, "build/test_flight.%ld.csv", (long)getpid());
     snprintf(js, sizeof js, "build/test_flight.%ld.json", (long)getpid());
     snprintf(cmd, sizeof cmd,
-             "sed '/^\\[sim\\]/,/^\\[/ s/^duration_s .*/duration_s = 12/' tables/paper.ini > %s.ini && %s/saw-sim run "
+             "sed '/^\\[sim\\]/,/^\\[/ s/^duration_s .*/duration_s = 12/' tables/paper.ini > "
+             "%s.ini && %s/saw-sim run "
              "--tables %s --scenario %s.ini --strategy te-reversal --digits 17 -o %s --json > %s",
-             csv, bin(), getenv("SAW_DEFAULT_TABLE") ? getenv("SAW_DEFAULT_TABLE") : "tables/default.h5",
-             csv, csv, js);
+             csv, bin(),
+             getenv("SAW_DEFAULT_TABLE") ? getenv("SAW_DEFAULT_TABLE") : "tables/default.h5", csv,
+             csv, js);
     cr_assert_eq(system(cmd), 0, "%s", cmd);
     char *text = slurp(csv), *p = strchr(text, '\n') + 1;
     const size_t rows = saw_flight_rows(f);
@@ -104,7 +109,8 @@ Test(flight, run_equals_saw_sim_run_to_the_last_bit)
     text = slurp(js);
     for (int i = 0; i < saw_flight_summary_count(); i++) {
         const char *name = saw_flight_summary_name(i);
-        if (!strncmp(name, "clamped_", 8) || !strcmp(name, "max_p_deg_s") || !strcmp(name, "t_end_s"))
+        if (!strncmp(name, "clamped_", 8) || !strcmp(name, "max_p_deg_s") ||
+            !strcmp(name, "t_end_s"))
             continue; /* not top-level keys of the JSON (clamped is an object) */
         const double v = saw_flight_summary_value(f, i);
         if (!strcmp(name, "diverged")) { /* a JSON boolean */
@@ -130,7 +136,8 @@ Test(flight, second_run_repeats_the_first)
     const char *set[] = {"sim.duration_s=3", "turbulence.intensity=light"};
     saw_flight *f = NULL;
     saw_error e;
-    cr_assert_eq(saw_flight_create(&f, t, "tables/paper.ini", set, 2, NULL, &e), SAW_OK, "%s", e.msg);
+    cr_assert_eq(saw_flight_create(&f, t, "tables/paper.ini", set, 2, NULL, &e), SAW_OK, "%s",
+                 e.msg);
     cr_assert_eq(saw_flight_run(f, 7, 3, &e), SAW_OK, "%s", e.msg);
     const size_t rows = saw_flight_rows(f);
     double *first = malloc(rows * SAW_SIM_NCOL * sizeof *first);
@@ -152,7 +159,8 @@ Test(flight, overrides_face_the_scenario_checks)
     saw_flight *f = NULL;
     saw_error e;
     const char *dt[] = {"sim.duration_s=2", "sim.dt_s=0.002"};
-    cr_assert_eq(saw_flight_create(&f, t, "tables/paper.ini", dt, 2, NULL, &e), SAW_OK, "%s", e.msg);
+    cr_assert_eq(saw_flight_create(&f, t, "tables/paper.ini", dt, 2, NULL, &e), SAW_OK, "%s",
+                 e.msg);
     cr_assert_eq(saw_flight_run(f, -1, 0, &e), SAW_OK);
     cr_assert_eq(saw_flight_rows(f), 1001); /* 2 s at 2 ms, from t = 0 */
     cr_assert_eq(saw_flight_scenario(f)->dt_s, 0.002);
@@ -179,12 +187,13 @@ Test(flight, overrides_face_the_scenario_checks)
 
 Test(flight, linear_aerodynamics_need_no_table)
 {
-    const char *set[] = {"sim.aero=linear", "sim.duration_s=2", "linear.L_p_per_s=-8",
-                         "linear.L_dte_per_s2=60", "aircraft.mass_kg=12", "aircraft.Ixx_kgm2=3.4",
+    const char *set[] = {"sim.aero=linear",         "sim.duration_s=2",    "linear.L_p_per_s=-8",
+                         "linear.L_dte_per_s2=60",  "aircraft.mass_kg=12", "aircraft.Ixx_kgm2=3.4",
                          "aircraft.rho_kg_m3=1.225"};
     saw_flight *f = NULL;
     saw_error e;
-    cr_assert_eq(saw_flight_create(&f, NULL, "tables/paper.ini", set, 7, "te", &e), SAW_OK, "%s", e.msg);
+    cr_assert_eq(saw_flight_create(&f, NULL, "tables/paper.ini", set, 7, "te", &e), SAW_OK, "%s",
+                 e.msg);
     cr_assert_eq(saw_flight_run(f, -1, 0, &e), SAW_OK, "%s", e.msg);
     cr_assert_eq(saw_sim_aero_mode(saw_flight_sim(f)), SAW_AEROMODE_LINEAR);
     const double *tr = saw_flight_trace(f);
@@ -212,26 +221,33 @@ Test(flight, monte_carlo_equals_saw_sim_mc_whatever_the_threads)
     const double cv[SAW_MC_NDISP] = {0.1, 0.05, 0, 0.02};
     saw_mc_result *r1 = NULL, *r2 = NULL;
     saw_error e;
-    cr_assert_eq(saw_flight_mc(&r1, t, "tables/paper.ini", set, 2, "allocate", 12, 5, 1, cv, 7.7, 50, &e),
-                 SAW_OK, "%s", e.msg);
-    cr_assert_eq(saw_flight_mc(&r2, t, "tables/paper.ini", set, 2, "allocate", 12, 5, 2, cv, 7.7, 50, &e),
-                 SAW_OK, "%s", e.msg);
+    cr_assert_eq(
+        saw_flight_mc(&r1, t, "tables/paper.ini", set, 2, "allocate", 12, 5, 1, cv, 7.7, 50, &e),
+        SAW_OK, "%s", e.msg);
+    cr_assert_eq(
+        saw_flight_mc(&r2, t, "tables/paper.ini", set, 2, "allocate", 12, 5, 2, cv, 7.7, 50, &e),
+        SAW_OK, "%s", e.msg);
     long ok;
     cr_assert_eq(saw_flight_mc_runs(r1, &ok), 12);
     cr_assert_eq(ok, 12);
     for (int k = 0; k < SAW_MC_NMETRIC; k++)
-        cr_assert(memcmp(saw_flight_mc_metric(r1, k), saw_flight_mc_metric(r2, k), 12 * sizeof(double)) == 0,
+        cr_assert(memcmp(saw_flight_mc_metric(r1, k), saw_flight_mc_metric(r2, k),
+                         12 * sizeof(double)) == 0,
                   "metric %d depends on the thread count", k);
 
     char scn[96], js[128], cmd[1024];
     snprintf(scn, sizeof scn, "build/test_flight_mc.%ld", (long)getpid());
     snprintf(js, sizeof js, "%s.json", scn);
     snprintf(cmd, sizeof cmd,
-             "sed -e '/^\\[sim\\]/,/^\\[/ s/^duration_s .*/duration_s = 6/' -e 's/^dt_s .*/dt_s = 0.002/' tables/paper.ini > %s.ini && "
-             "%s/saw-sim mc --tables %s --scenario %s.ini --strategy allocate --runs 12 --seed 5 --threads 2 "
-             "--cv-act-tau 0.1 --cv-ixx 0.05 --cv-damp 0.02 --turbulence 7.7 --envelope 50 -o %s.h5 --json --quiet > %s",
-             scn, bin(), getenv("SAW_DEFAULT_TABLE") ? getenv("SAW_DEFAULT_TABLE") : "tables/default.h5", scn, scn,
-             js);
+             "sed -e '/^\\[sim\\]/,/^\\[/ s/^duration_s .*/duration_s = 6/' -e 's/^dt_s .*/dt_s = "
+             "0.002/' tables/paper.ini > %s.ini && "
+             "%s/saw-sim mc --tables %s --scenario %s.ini --strategy allocate --runs 12 --seed 5 "
+             "--threads 2 "
+             "--cv-act-tau 0.1 --cv-ixx 0.05 --cv-damp 0.02 --turbulence 7.7 --envelope 50 -o "
+             "%s.h5 --json --quiet > %s",
+             scn, bin(),
+             getenv("SAW_DEFAULT_TABLE") ? getenv("SAW_DEFAULT_TABLE") : "tables/default.h5", scn,
+             scn, js);
     cr_assert_eq(system(cmd), 0, "%s", cmd);
     char *text = slurp(js);
     const saw_mc_info *mi = saw_mc_metric_info();
@@ -241,8 +257,8 @@ Test(flight, monte_carlo_equals_saw_sim_mc_whatever_the_threads)
         mc_cli_stats(text, mi[k].name, st, &worst);
         for (int s = 0; s < SAW_MC_NSTAT; s++) {
             const double v = saw_flight_mc_stat(r1, k, s);
-            cr_assert(same(st[s], isfinite(v) ? rounded(v, 10) : NAN), "%s %s: CLI %.17g, flight %.17g",
-                      mi[k].name, saw_mc_stat_names[s], st[s], v);
+            cr_assert(same(st[s], isfinite(v) ? rounded(v, 10) : NAN),
+                      "%s %s: CLI %.17g, flight %.17g", mi[k].name, saw_mc_stat_names[s], st[s], v);
         }
         cr_assert_eq(worst, saw_flight_mc_worst(r1, k), "%s worst run", mi[k].name);
     }
@@ -255,7 +271,8 @@ Test(flight, monte_carlo_equals_saw_sim_mc_whatever_the_threads)
     saw_mc_result_free(r1);
     saw_mc_result_free(r2);
 
-    cr_assert_eq(saw_flight_mc(&r1, t, "tables/paper.ini", set, 2, NULL, 5, 1, 1, NULL, -3, 0, &e), SAW_E_INVAL);
+    cr_assert_eq(saw_flight_mc(&r1, t, "tables/paper.ini", set, 2, NULL, 5, 1, 1, NULL, -3, 0, &e),
+                 SAW_E_INVAL);
     cr_assert_str_eq(e.msg, "turbulence: W20 must be >= 0 m/s, got -3");
     cr_assert_null(r1);
     saw_table_free(t);

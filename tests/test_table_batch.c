@@ -79,8 +79,9 @@ static void check_against_points(const saw_table *t, size_t n, double *const x[4
     saw_table_cursor_init(&cp, 0);
     saw_error e;
     size_t done = 12345;
-    cr_assert_eq(saw_table_interp_batch(t, &cb, n, (const double *const *)x, st, out, fl, &done, &e),
-                 SAW_OK, "%s", e.msg);
+    cr_assert_eq(
+        saw_table_interp_batch(t, &cb, n, (const double *const *)x, st, out, fl, &done, &e), SAW_OK,
+        "%s", e.msg);
     cr_assert_eq(done, n);
     for (size_t i = 0; i < n; i++) {
         const double xi[4] = {x[0][i], x[1][i], x[2][i], x[3][i]};
@@ -88,8 +89,8 @@ static void check_against_points(const saw_table *t, size_t n, double *const x[4
         const int f = saw_table_interp(t, &cp, xi, y);
         cr_assert_eq(fl[i], f, "point %zu flags", i);
         for (int k = 0; k < SAW_TABLE_NOUT; k++)
-            cr_assert(memcmp(&out[k][i], &y[k], sizeof y[k]) == 0, "point %zu output %d: %.17g != %.17g",
-                      i, k, out[k][i], y[k]);
+            cr_assert(memcmp(&out[k][i], &y[k], sizeof y[k]) == 0,
+                      "point %zu output %d: %.17g != %.17g", i, k, out[k][i], y[k]);
     }
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         cr_assert_eq(cb.clamped[a], cp.clamped[a]);
@@ -199,7 +200,8 @@ Test(table_batch, refuse_stops_at_the_first_point_off_the_grid)
     cr_assert_str_eq(e.msg, "point (12, 0, 2, 40) is outside the grid (tef -10..10, lef -10..10, "
                             "alpha -4..10 deg, V 20..100 m/s)");
     cr_assert(lift[0] != -1 && lift[1] != -1 && fl[0] == 0 && fl[1] == 0);
-    cr_assert(lift[2] == -1 && lift[3] == -1 && fl[2] == -5 && fl[3] == -5, "written past the refusal");
+    cr_assert(lift[2] == -1 && lift[3] == -1 && fl[2] == -5 && fl[3] == -5,
+              "written past the refusal");
     /* clamping instead: flagged, not refused */
     saw_table_cursor_init(&c, 0);
     cr_assert_eq(saw_table_interp_batch(t, &c, 4, x, st, out, fl, &done, &e), SAW_OK);

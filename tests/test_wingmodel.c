@@ -52,14 +52,20 @@ static double json_number(const char *text, const char *key)
     return strncmp(p, "null", 4) == 0 ? NAN : strtod(p, NULL);
 }
 
-static int same(double a, double b) { return (isnan(a) && isnan(b)) || memcmp(&a, &b, sizeof a) == 0; }
+static int same(double a, double b)
+{
+    return (isnan(a) && isnan(b)) || memcmp(&a, &b, sizeof a) == 0;
+}
 
 enum { NPT = 4 };
-static const double pts[NPT][SAW_WM_NIN] = {
-    {5, 0, 2, 50, 0, 0}, {-7.5, 3, 6.25, 83, 0.4, -1.5}, {0, -10, -4, 20, 0, 0}, {5, 0, 2, 50, 0, 0}};
+static const double pts[NPT][SAW_WM_NIN] = {{5, 0, 2, 50, 0, 0},
+                                            {-7.5, 3, 6.25, 83, 0.4, -1.5},
+                                            {0, -10, -4, 20, 0, 0},
+                                            {5, 0, 2, 50, 0, 0}};
 
 /* Solve the points in the order given by idx; out[k][j] for point idx[j]. */
-static void solve(saw_wingmodel *w, const int idx[NPT], double out[SAW_WM_NOUT][NPT], int32_t st[NPT])
+static void solve(saw_wingmodel *w, const int idx[NPT], double out[SAW_WM_NOUT][NPT],
+                  int32_t st[NPT])
 {
     double in[SAW_WM_NIN][NPT];
     for (int j = 0; j < NPT; j++)
@@ -91,7 +97,8 @@ Test(wingmodel, batch_equals_saw_gen_solve_to_the_last_bit)
         const double *p = pts[j];
         char cmd[512];
         snprintf(cmd, sizeof cmd,
-                 "%s/saw-gen solve --config " CFG " --tef-deg %.17g --lef-deg %.17g --alpha-deg %.17g "
+                 "%s/saw-gen solve --config " CFG
+                 " --tef-deg %.17g --lef-deg %.17g --alpha-deg %.17g "
                  "--speed-m-s %.17g --p-rad-s %.17g --wg-m-s %.17g --json --digits 17",
                  bin(), p[0], p[1], p[2], p[3], p[4], p[5]);
         const char *js = run(cmd);
@@ -164,7 +171,8 @@ Test(wingmodel, non_convergence_is_a_status)
     out[SAW_WM_RESIDUAL] = &res;
     int32_t status = -1, iters = -1;
     saw_error e;
-    cr_assert_eq(saw_wingmodel_solve(w, 1, x, st, out, &status, &iters, NULL, &e), SAW_OK, "%s", e.msg);
+    cr_assert_eq(saw_wingmodel_solve(w, 1, x, st, out, &status, &iters, NULL, &e), SAW_OK, "%s",
+                 e.msg);
     cr_assert_eq(status, SAW_AERO_NOT_CONVERGED);
     cr_assert_eq(iters, 1);
     cr_assert_gt(res, 1e-10);
@@ -180,14 +188,16 @@ Test(wingmodel, speeds_equal_saw_gen_speeds)
     char cmd[256];
     snprintf(cmd, sizeof cmd, "%s/saw-gen speeds --config " CFG " --alpha-deg 2 --json", bin());
     const char *js = run(cmd);
-    const double v[4] = {sp.divergence_m_s, sp.te_reversal_m_s, sp.le_reversal_m_s, sp.critical_m_s};
-    static const char *const key[4] = {"divergence_m_s", "te_reversal_m_s", "le_reversal_m_s", "critical_m_s"};
+    const double v[4] = {sp.divergence_m_s, sp.te_reversal_m_s, sp.le_reversal_m_s,
+                         sp.critical_m_s};
+    static const char *const key[4] = {"divergence_m_s", "te_reversal_m_s", "le_reversal_m_s",
+                                       "critical_m_s"};
     for (int i = 0; i < 4; i++) {
         char buf[64];
         snprintf(buf, sizeof buf, "%.2f", v[i]); /* the program prints them to 0.01 m/s */
         const double cli = json_number(js, key[i]);
-        cr_assert(isnan(v[i]) ? isnan(cli) : strtod(buf, NULL) == cli, "%s: CLI %g, here %.17g", key[i],
-                  cli, v[i]);
+        cr_assert(isnan(v[i]) ? isnan(cli) : strtod(buf, NULL) == cli, "%s: CLI %g, here %.17g",
+                  key[i], cli, v[i]);
     }
     cr_assert(isfinite(sp.te_reversal_m_s));
     saw_wingmodel_free(w);
@@ -211,7 +221,8 @@ Test(wingmodel, modes_equal_saw_gen_modes)
         cr_assert(same(json_number(p, "freq_hz"), f[k]), "mode %d: %.17g", k + 1, f[k]);
         char buf[64];
         snprintf(buf, sizeof buf, "%.6f", split[3 * k + 1]);
-        cr_assert_eq(json_number(p, "ke_torsion"), strtod(buf, NULL), "mode %d torsion share", k + 1);
+        cr_assert_eq(json_number(p, "ke_torsion"), strtod(buf, NULL), "mode %d torsion share",
+                     k + 1);
         snprintf(buf, sizeof buf, "%.10g", shapes[(size_t)k * nd + nd - 3]);
         cr_assert_eq(json_number(p, "tip_w"), strtod(buf, NULL), "mode %d tip w", k + 1);
         p++;
@@ -229,8 +240,10 @@ Test(wingmodel, config_errors_carry_saws_message)
     cr_assert_eq(saw_wingmodel_load(&w, "tables/nope.ini", &e), SAW_E_IO);
     cr_assert_null(w);
     char cmd[256];
-    snprintf(cmd, sizeof cmd, "%s/saw-gen solve --config tables/nope.ini --tef-deg 0 --lef-deg 0 "
-             "--alpha-deg 2 --speed-m-s 40 2>&1 || true", bin());
+    snprintf(cmd, sizeof cmd,
+             "%s/saw-gen solve --config tables/nope.ini --tef-deg 0 --lef-deg 0 "
+             "--alpha-deg 2 --speed-m-s 40 2>&1 || true",
+             bin());
     const char *cli = run(cmd);
     char expect[700];
     snprintf(expect, sizeof expect, "saw-gen solve: %s\n", e.msg);

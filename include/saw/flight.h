@@ -73,20 +73,20 @@ double saw_flight_window_value(const saw_flight *f, int w, int j);
  * envelope_max time samples of the p(t) envelope. The result is saw_mc_run's; read it
  * with the accessors below and free it with saw_mc_result_free. */
 int saw_flight_mc(saw_mc_result **out, const saw_table *t, const char *scenario_path,
-                  const char *const *overrides, int n_overrides, const char *strategy,
-                  long runs, int64_t seed, int threads, const double *cv, double w20_m_s,
-                  int envelope_max, saw_error *err);
+                  const char *const *overrides, int n_overrides, const char *strategy, long runs,
+                  int64_t seed, int threads, const double *cv, double w20_m_s, int envelope_max,
+                  saw_error *err);
 
 long saw_flight_mc_runs(const saw_mc_result *r, long *n_ok);
 const double *saw_flight_mc_metric(const saw_mc_result *r, int k); /* [runs], SAW_MC_* */
 const double *saw_flight_mc_disp(const saw_mc_result *r, int k);   /* [runs], SAW_MC_D_* */
-const int32_t *saw_flight_mc_status(const saw_mc_result *r);        /* [runs] */
-double saw_flight_mc_stat(const saw_mc_result *r, int k, int s);    /* SAW_MC_MEAN, ... */
+const int32_t *saw_flight_mc_status(const saw_mc_result *r);       /* [runs] */
+double saw_flight_mc_stat(const saw_mc_result *r, int k, int s);   /* SAW_MC_MEAN, ... */
 long saw_flight_mc_worst(const saw_mc_result *r, int k);
 /* Envelope: returns n_env; *t [s], *ref [deg/s] and env[SAW_MC_NENV] [deg/s] point into r. */
 int saw_flight_mc_envelope(const saw_mc_result *r, const double **t, const double **ref,
                            const double *env[SAW_MC_NENV]);
-double saw_flight_mc_v_rev(const saw_mc_result *r);         /* [m/s] NaN: none */
+double saw_flight_mc_v_rev(const saw_mc_result *r);            /* [m/s] NaN: none */
 const char *saw_flight_mc_first_error(const saw_mc_result *r); /* "" if every run passed */
 
 #endif

@@ -84,8 +84,7 @@ int saw_wingmodel_solve(saw_wingmodel *w, size_t n, const double *const in[SAW_W
 
 /* Characteristic speeds at a rigid angle of attack, as `saw-gen speeds` finds them (NaN:
  * none below the config's v_max_m_s). */
-int saw_wingmodel_speeds(saw_wingmodel *w, double alpha_deg, saw_aero_speeds *out,
-                         saw_error *err);
+int saw_wingmodel_speeds(saw_wingmodel *w, double alpha_deg, saw_aero_speeds *out, saw_error *err);
 
 /* Degrees of freedom of the wing box (3 per beam). */
 int saw_wingmodel_ndof(const saw_wingmodel *w);
@@ -94,7 +93,7 @@ int saw_wingmodel_ndof(const saw_wingmodel *w);
  * freq_hz[count] ascending, shapes (ndof x count, column-major, mass-normalised; may be
  * NULL) and split (3 x count: bending, torsion and coupling shares of the kinetic energy of
  * each shape, saw_beam_kinetic_split; may be NULL). count in 1..ndof. */
-int saw_wingmodel_modes(saw_wingmodel *w, int count, double *freq_hz, double *shapes,
-                        double *split, saw_error *err);
+int saw_wingmodel_modes(saw_wingmodel *w, int count, double *freq_hz, double *shapes, double *split,
+                        saw_error *err);
 
 #endif

@@ -79,7 +79,8 @@ static inline char *mex_string(const char *fn, const char *what, const mxArray *
 
 /* A real numeric (or logical) array argument as doubles: the array's own data when it is
  * double, else a converted mxMalloc'd copy. */
-static inline const double *mex_doubles(const char *fn, const char *what, const mxArray *a, size_t *n)
+static inline const double *mex_doubles(const char *fn, const char *what, const mxArray *a,
+                                        size_t *n)
 {
     if ((!mxIsNumeric(a) && !mxIsLogical(a)) || mxIsComplex(a) || mxIsSparse(a))
         mex_usage(fn, "%s: expected a real, full numeric array", what);
@@ -90,17 +91,38 @@ static inline const double *mex_doubles(const char *fn, const char *what, const 
     const void *p = mxGetData(a);
     for (size_t i = 0; i < *n; i++) {
         switch (mxGetClassID(a)) {
-        case mxSINGLE_CLASS: d[i] = ((const float *)p)[i]; break;
-        case mxINT8_CLASS: d[i] = ((const int8_t *)p)[i]; break;
-        case mxUINT8_CLASS: d[i] = ((const uint8_t *)p)[i]; break;
-        case mxINT16_CLASS: d[i] = ((const int16_t *)p)[i]; break;
-        case mxUINT16_CLASS: d[i] = ((const uint16_t *)p)[i]; break;
-        case mxINT32_CLASS: d[i] = ((const int32_t *)p)[i]; break;
-        case mxUINT32_CLASS: d[i] = ((const uint32_t *)p)[i]; break;
-        case mxINT64_CLASS: d[i] = (double)((const int64_t *)p)[i]; break;
-        case mxUINT64_CLASS: d[i] = (double)((const uint64_t *)p)[i]; break;
-        case mxLOGICAL_CLASS: d[i] = ((const mxLogical *)p)[i]; break;
-        default: mex_usage(fn, "%s: unsupported numeric class", what);
+        case mxSINGLE_CLASS:
+            d[i] = ((const float *)p)[i];
+            break;
+        case mxINT8_CLASS:
+            d[i] = ((const int8_t *)p)[i];
+            break;
+        case mxUINT8_CLASS:
+            d[i] = ((const uint8_t *)p)[i];
+            break;
+        case mxINT16_CLASS:
+            d[i] = ((const int16_t *)p)[i];
+            break;
+        case mxUINT16_CLASS:
+            d[i] = ((const uint16_t *)p)[i];
+            break;
+        case mxINT32_CLASS:
+            d[i] = ((const int32_t *)p)[i];
+            break;
+        case mxUINT32_CLASS:
+            d[i] = ((const uint32_t *)p)[i];
+            break;
+        case mxINT64_CLASS:
+            d[i] = (double)((const int64_t *)p)[i];
+            break;
+        case mxUINT64_CLASS:
+            d[i] = (double)((const uint64_t *)p)[i];
+            break;
+        case mxLOGICAL_CLASS:
+            d[i] = ((const mxLogical *)p)[i];
+            break;
+        default:
+            mex_usage(fn, "%s: unsupported numeric class", what);
         }
     }
     return d;
@@ -131,8 +153,9 @@ static inline int mex_same_dims(const mxArray *a, const mxArray *b)
 /* Equal-sized arrays or scalars: returns the common element count; *shape is the first
  * non-scalar (the first argument if all are scalars); stride[i] is 0 for a scalar, else 1
  * (a scalar is repeated for every point). */
-static inline size_t mex_common_size(const char *fn, const mxArray *const *a, const char *const *what,
-                              int n, size_t *stride, const mxArray **shape)
+static inline size_t mex_common_size(const char *fn, const mxArray *const *a,
+                                     const char *const *what, int n, size_t *stride,
+                                     const mxArray **shape)
 {
     int ref = -1;
     for (int i = 0; i < n; i++) {
@@ -166,7 +189,10 @@ static inline mxArray *mex_column(const double *v, size_t n, size_t stride)
     return a;
 }
 
-static inline mxArray *mex_num(double v) { return mxCreateDoubleScalar(v); }
+static inline mxArray *mex_num(double v)
+{
+    return mxCreateDoubleScalar(v);
+}
 
 /* A cell row of n strings. */
 static inline mxArray *mex_cellstr(const char *const *s, int n)
@@ -180,7 +206,7 @@ static inline mxArray *mex_cellstr(const char *const *s, int n)
 /* Name-value options after the positional arguments: index of `name` in args (case
  * insensitive), or -1. Every name must be one of `known`; each has a value. */
 static inline int mex_option(const char *fn, int nrhs, const mxArray **prhs, int first,
-                      const char *const *known, const char *name)
+                             const char *const *known, const char *name)
 {
     int found = -1;
     if ((nrhs - first) % 2)

@@ -34,11 +34,11 @@
 /* ---- registry of open tables ------------------------------------------------------- */
 
 typedef struct slot {
-    uint64_t id;    /* handle id, > 0 */
+    uint64_t id; /* handle id, > 0 */
     saw_table *t;
 } slot;
 
-static slot *reg;          /* open tables */
+static slot *reg; /* open tables */
 static size_t reg_n, reg_cap;
 /* Next id. Starts at the monotonic clock in microseconds when the MEX file is loaded, so
  * that the ids of a reloaded MEX file (after `clear saw_table`) are all larger than any
@@ -107,8 +107,10 @@ static saw_table *handle_table(const char *fn, const mxArray *a)
     const uint64_t id = handle_id(fn, a);
     const ptrdiff_t i = reg_find(id);
     if (i < 0)
-        mex_usage(fn, "table: no open table with handle %llu (closed, or cleared with "
-                      "'clear saw_table')", (unsigned long long)id);
+        mex_usage(fn,
+                  "table: no open table with handle %llu (closed, or cleared with "
+                  "'clear saw_table')",
+                  (unsigned long long)id);
     return reg[i].t;
 }
 
@@ -133,16 +135,16 @@ static mxArray *attrs_struct(const saw_table *t)
             continue;
         const char *str = saw_table_attr(t, name);
         int f = mxAddField(s, name);
-        mxSetFieldByNumber(s, 0, f, str ? mxCreateString(str) : mex_num(saw_table_attr_num(t, name)));
+        mxSetFieldByNumber(s, 0, f,
+                           str ? mxCreateString(str) : mex_num(saw_table_attr_num(t, name)));
     }
     return s;
 }
 
 static mxArray *handle_struct(const saw_table *t, uint64_t id, const char *path)
 {
-    static const char *const fields[] = {"id",    "path",         "axes",  "axis_units",
-                                         "outputs", "units",      "descriptions", "attrs",
-                                         "kernel"};
+    static const char *const fields[] = {"id",    "path",         "axes",  "axis_units", "outputs",
+                                         "units", "descriptions", "attrs", "kernel"};
     mxArray *h = mxCreateStructMatrix(1, 1, 9, (const char **)fields);
     mxArray *idv = mxCreateNumericMatrix(1, 1, mxUINT64_CLASS, mxREAL);
     *(uint64_t *)mxGetData(idv) = id;
@@ -150,7 +152,8 @@ static mxArray *handle_struct(const saw_table *t, uint64_t id, const char *path)
     mxSetField(h, 0, "path", mxCreateString(path));
     mxArray *ax = mxCreateStructMatrix(1, 1, SAW_TABLE_NAXES, (const char **)saw_table_axis_names);
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
-        mxSetFieldByNumber(ax, 0, a, mex_column(saw_table_axis(t, a), (size_t)saw_table_axis_len(t, a), 1));
+        mxSetFieldByNumber(ax, 0, a,
+                           mex_column(saw_table_axis(t, a), (size_t)saw_table_axis_len(t, a), 1));
     mxSetField(h, 0, "axes", ax);
     mxSetField(h, 0, "axis_units", mex_cellstr(saw_table_axis_units, SAW_TABLE_NAXES));
     const saw_table_column *c = saw_table_columns();
@@ -200,7 +203,8 @@ static void cmd_lookup(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
 {
     const char *fn = "saw_lookup";
     if (nrhs != 6 && nrhs != 7)
-        mex_usage(fn, "expected saw_lookup(t, tef_deg, lef_deg, alpha_deg, speed_m_s [, 'refuse'])");
+        mex_usage(fn,
+                  "expected saw_lookup(t, tef_deg, lef_deg, alpha_deg, speed_m_s [, 'refuse'])");
     const saw_table *t = handle_table(fn, prhs[0]);
     int refuse = 0;
     if (nrhs == 7) {
@@ -241,9 +245,10 @@ static void cmd_lookup(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         if (!x[a])
             x[a] = &zero; /* empty arrays: n = 0, never read */
-    if (saw_table_interp_batch(t, &cur, n, x, stride, out, (int32_t *)mxGetData(fl), &done,
-                               &err) != SAW_OK) {
-        saw_error_prefix(&err, "index %zu", done + 1);
+    if (saw_table_interp_batch(t, &cur, n, x, stride, out, (int32_t *)mxGetData(fl), &done, &err) !=
+        SAW_OK) {
+        if (n > 1)
+            saw_error_prefix(&err, "index %zu", done + 1);
         mex_raise(&err);
     }
     plhs[0] = y;
@@ -316,11 +321,14 @@ static void cmd_run(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
     char *scn = mex_string(fn, "scenario", prhs[2]);
     int i;
     char *strategy = (i = mex_option(fn, nrhs, prhs, 3, known, "strategy")) > 0
-                         ? mex_string(fn, "strategy", prhs[i]) : NULL;
+                         ? mex_string(fn, "strategy", prhs[i])
+                         : NULL;
     const int64_t seed = (i = mex_option(fn, nrhs, prhs, 3, known, "seed")) > 0
-                             ? opt_int(fn, "seed", prhs[i], 0, 9007199254740992.0) : -1;
+                             ? opt_int(fn, "seed", prhs[i], 0, 9007199254740992.0)
+                             : -1;
     const int64_t run = (i = mex_option(fn, nrhs, prhs, 3, known, "run")) > 0
-                            ? opt_int(fn, "run", prhs[i], 0, 9007199254740992.0) : 0;
+                            ? opt_int(fn, "run", prhs[i], 0, 9007199254740992.0)
+                            : 0;
     char *items[65];
     int n = overrides(fn, (i = mex_option(fn, nrhs, prhs, 3, known, "set")) > 0 ? prhs[i] : NULL,
                       items, 64);
@@ -388,7 +396,8 @@ static mxArray *mc_struct(const saw_mc_result *r)
     mxSetFieldByNumber(e, 0, mxAddField(e, "t_s"), mex_column(et, (size_t)ne, 1));
     mxSetFieldByNumber(e, 0, mxAddField(e, "p_ref_deg_s"), mex_column(eref, (size_t)ne, 1));
     for (int k = 0; k < SAW_MC_NENV; k++)
-        mxSetFieldByNumber(e, 0, mxAddField(e, saw_mc_env_names[k]), mex_column(env[k], (size_t)ne, 1));
+        mxSetFieldByNumber(e, 0, mxAddField(e, saw_mc_env_names[k]),
+                           mex_column(env[k], (size_t)ne, 1));
     mxSetFieldByNumber(s, 0, mxAddField(s, "envelope"), e);
     return s;
 }
@@ -396,23 +405,28 @@ static mxArray *mc_struct(const saw_mc_result *r)
 static void cmd_mc(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
 {
     const char *fn = "saw_mc";
-    static const char *const known[] = {"runs", "seed", "strategy", "threads", "turbulence",
-                                        "cv", "envelope", "set", NULL};
+    static const char *const known[] = {"runs", "seed",     "strategy", "threads", "turbulence",
+                                        "cv",   "envelope", "set",      NULL};
     if (nrhs < 3)
         mex_usage(fn, "expected saw_mc(t, scenario, name, value, ...)");
     const saw_table *t = table_or_none(fn, prhs[0]);
     char *scn = mex_string(fn, "scenario", prhs[2]);
     int i;
     const long runs = (i = mex_option(fn, nrhs, prhs, 3, known, "runs")) > 0
-                          ? (long)opt_int(fn, "runs", prhs[i], 1, 1e9) : 100;
+                          ? (long)opt_int(fn, "runs", prhs[i], 1, 1e9)
+                          : 100;
     const int64_t seed = (i = mex_option(fn, nrhs, prhs, 3, known, "seed")) > 0
-                             ? opt_int(fn, "seed", prhs[i], 0, 9007199254740992.0) : -1;
+                             ? opt_int(fn, "seed", prhs[i], 0, 9007199254740992.0)
+                             : -1;
     const int threads = (i = mex_option(fn, nrhs, prhs, 3, known, "threads")) > 0
-                            ? (int)opt_int(fn, "threads", prhs[i], 0, 256) : 0;
+                            ? (int)opt_int(fn, "threads", prhs[i], 0, 256)
+                            : 0;
     const int envelope = (i = mex_option(fn, nrhs, prhs, 3, known, "envelope")) > 0
-                             ? (int)opt_int(fn, "envelope", prhs[i], 0, 100000) : 500;
+                             ? (int)opt_int(fn, "envelope", prhs[i], 0, 100000)
+                             : 500;
     char *strategy = (i = mex_option(fn, nrhs, prhs, 3, known, "strategy")) > 0
-                         ? mex_string(fn, "strategy", prhs[i]) : NULL;
+                         ? mex_string(fn, "strategy", prhs[i])
+                         : NULL;
     double cv[SAW_MC_NDISP] = {0};
     if ((i = mex_option(fn, nrhs, prhs, 3, known, "cv")) > 0) {
         size_t nc;
@@ -437,8 +451,8 @@ static void cmd_mc(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
         }
     }
     char *items[64];
-    const int n = overrides(fn, (i = mex_option(fn, nrhs, prhs, 3, known, "set")) > 0 ? prhs[i] : NULL,
-                            items, 64);
+    const int n = overrides(
+        fn, (i = mex_option(fn, nrhs, prhs, 3, known, "set")) > 0 ? prhs[i] : NULL, items, 64);
     saw_mc_result *r = NULL;
     if (saw_flight_mc(&r, t, scn, (const char *const *)items, n, strategy, runs, seed, threads, cv,
                       w20, envelope, &err) != SAW_OK)

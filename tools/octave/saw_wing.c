@@ -170,7 +170,9 @@ static void do_aerobeamsaw(int nlhs, mxArray **plhs, int nrhs, const mxArray **p
     if (nrhs != 4 && nrhs != 5)
         mex_usage(fn, "expected aerobeamsaw(tef_deg, lef_deg, alpha_deg, speed_m_s [, cfg])");
     const char *env = getenv("SAW_CONFIG");
-    const char *cfg = nrhs == 5 ? mex_string(fn, "cfg", prhs[4]) : env && *env ? env : DEFAULT_CONFIG;
+    const char *cfg = nrhs == 5     ? mex_string(fn, "cfg", prhs[4])
+                      : env && *env ? env
+                                    : DEFAULT_CONFIG;
     saw_wingmodel *w = model(cfg);
     size_t n;
     int32_t *st;
@@ -207,12 +209,13 @@ static void do_speeds(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
     saw_wingmodel *w = model(cfg);
     size_t n;
     const double *alpha = mex_doubles(fn, "alpha_deg", prhs[1], &n);
-    static const char *const names[] = {"alpha_deg", "divergence_m_s", "te_reversal_m_s",
-                                        "le_reversal_m_s", "critical_m_s", "v_max_m_s"};
+    static const char *const names[] = {"alpha_deg",       "divergence_m_s", "te_reversal_m_s",
+                                        "le_reversal_m_s", "critical_m_s",   "v_max_m_s"};
     mxArray *s = mxCreateStructMatrix(1, 1, 6, (const char **)names);
     double *col[6];
     for (int k = 0; k < 6; k++) {
-        mxArray *o = k == 5 ? mex_num(saw_wingmodel_wing(w)->v_max_m_s) : mex_like(prhs[1], mxDOUBLE_CLASS);
+        mxArray *o =
+            k == 5 ? mex_num(saw_wingmodel_wing(w)->v_max_m_s) : mex_like(prhs[1], mxDOUBLE_CLASS);
         col[k] = mxGetPr(o);
         mxSetFieldByNumber(s, 0, k, o);
     }
@@ -248,8 +251,8 @@ static void do_modes(int nlhs, mxArray **plhs, int nrhs, const mxArray **prhs)
         mex_usage(fn, "count: expected an integer >= 1, got %g", c);
     saw_wingmodel *w = model(cfg);
     const int count = (int)c, nd = saw_wingmodel_ndof(w);
-    static const char *const names[] = {"freq_hz", "shapes", "ke_bending", "ke_torsion",
-                                        "ke_coupling", "ndof"};
+    static const char *const names[] = {"freq_hz",    "shapes",      "ke_bending",
+                                        "ke_torsion", "ke_coupling", "ndof"};
     mxArray *s = mxCreateStructMatrix(1, 1, 6, (const char **)names);
     mxArray *f = mxCreateDoubleMatrix((mwSize)count, 1, mxREAL);
     mxArray *sh = mxCreateDoubleMatrix((mwSize)nd, (mwSize)count, mxREAL);

@@ -226,7 +226,7 @@ function lookup_refuse_and_errors (ctx)
   msg = regexprep (cli, '^saw-sim lookup: <stdin>:1: ', '');
   expect_error (@() saw_lookup (t, [0 1 12], 0, 2, 40, 'refuse'), ['saw_lookup: index 3: ' msg], 'saw:domain');
   expect_error (@() saw_lookup (t, 0, 0, NaN, 40), ...
-                'saw_lookup: index 1: point (0, 0, nan, 40) is not in the grid (tef -10..10, lef -10..10, alpha -4..10 deg, V 20..100 m/s)');
+                'saw_lookup: point (0, 0, nan, 40) is not in the grid (tef -10..10, lef -10..10, alpha -4..10 deg, V 20..100 m/s)');
   expect_error (@() saw_lookup (t, 0, 0, 2, 40, 'nearest'), 'saw_lookup: policy: expected ''clamp'' or ''refuse'', got ''nearest''');
   saw_table (t, 'close');
   expect_error (@() saw_lookup (t, 0, 0, 2, 40), ...

@@ -47,7 +47,10 @@ def sizes(values):
 
 
 def index_text(shape, i):
-    """The index of flat element i of an array of this shape, for messages."""
-    if len(shape) <= 1:
+    """The index of flat element i of an array of this shape, for messages (None for a
+    single point given as scalars: the message names its values already)."""
+    if len(shape) == 0:
+        return None
+    if len(shape) == 1:
         return "index %d" % i
     return "index %s" % (tuple(int(k) for k in np.unravel_index(i, shape)),)

@@ -104,12 +104,31 @@ class Flight:
         m = {"strategy": rt.saw_scenario_strategy_name(rt.saw_sim_strategy(sim)).decode(),
              "aero": rt.saw_scenario_aero_name(rt.saw_sim_aero_mode(sim)).decode()}
         for i in range(rt.saw_flight_summary_count()):
-            m[rt.saw_flight_summary_name(i).decode()] = rt.saw_flight_summary_value(f, i)
+            name = rt.saw_flight_summary_name(i).decode()
+            m[name] = _typed(name, rt.saw_flight_summary_value(f, i))
         nw = rt.saw_flight_windows(f)
-        m["step_windows"] = [
-            {rt.saw_flight_window_name(j).decode(): rt.saw_flight_window_value(f, w, j)
-             for j in range(rt.saw_flight_window_count())} for w in range(nw)]
+        m["step_windows"] = []
+        for w in range(nw):
+            win = {}
+            for j in range(rt.saw_flight_window_count()):
+                name = rt.saw_flight_window_name(j).decode()
+                win[name] = _typed(name, rt.saw_flight_window_value(f, w, j))
+            m["step_windows"].append(win)
         return m
+
+
+_COUNTS = {"steps", "windows_tracked", "windows", "lookups", "clamped_tef", "clamped_lef",
+           "clamped_alpha", "clamped_speed", "bad_cells"}
+_FLAGS = {"diverged", "te_authority", "tracked"}
+
+
+def _typed(name, v):
+    """Counts as int and flags as bool, as saw-sim run --json writes them."""
+    if name in _COUNTS:
+        return int(v)
+    if name in _FLAGS:
+        return bool(v)
+    return v
 
 
 def run(table, scenario, strategy=None, aero=None, seed=None, run=0, overrides=None,

@@ -83,7 +83,7 @@ class Wing:
                                        status.ctypes.data, iters.ctypes.data, ctypes.byref(done),
                                        ctypes.byref(err))
         if rc != 0:
-            _lib.raise_error(rc, err, index_text(shape, done.value) if n > 1 else None)
+            _lib.raise_error(rc, err, index_text(shape, done.value))
         res = {name: out[k].reshape(shape) for k, name in enumerate(_lib.WM_OUTPUTS)}
         res["status"] = status.reshape(shape)
         res["iterations"] = iters.reshape(shape)
@@ -105,7 +105,7 @@ class Wing:
             with _lib.one_blas_thread():
                 rc = g.saw_wingmodel_speeds(w, float(x), ctypes.byref(sp), ctypes.byref(err))
             if rc != 0:
-                _lib.raise_error(rc, err, index_text(a.shape, i) if a.size > 1 else None)
+                _lib.raise_error(rc, err, index_text(a.shape, i))
             for name in names:
                 res[name].reshape(-1)[i] = getattr(sp, name)
         return res

@@ -131,6 +131,9 @@ def test_clamp_and_refuse(table):
     # saw's message, the CLI's after its "<stdin>:1: ", with the index in place of the line
     assert str(e.value) == "index 2: " + ref.stderr.strip().split("<stdin>:1: ")[1]
     assert e.value.name == "SAW_E_DOMAIN" and isinstance(e.value, ValueError)
+    with pytest.raises(saw.DomainError) as e:  # one point as scalars: no index to name
+        table.lookup(12, 0, 2, 40, refuse=True)
+    assert str(e.value) == ref.stderr.strip().split("<stdin>:1: ")[1]
     with pytest.raises(saw.DomainError, match=r"index \(1, 0\): point \(0, 0, nan, 40\) is not in the grid"):
         table.lookup(0, 0, np.array([[2.0], [np.nan]]), 40)
 
