@@ -106,7 +106,7 @@ test: all $(TESTS) check-runtime tables/default.h5
 	@set -e; for t in $(TESTS); do echo "== $$t"; \
 	  SAW_BIN=$(abspath $(BUILD)) SAW_DEFAULT_TABLE=$(abspath tables/default.h5) \
 	  OMP_NUM_THREADS=2 OPENBLAS_NUM_THREADS=1 $$t --jobs 2 || exit 1; done
-	$(if $(SAN),@echo "(bindings and install tests skipped in sanitizer builds)",@$(MAKE) --no-print-directory test-install test-bindings)
+	$(if $(SAN),@echo "(bindings and install tests skipped in sanitizer builds)",@$(MAKE) --no-print-directory test-install && $(MAKE) --no-print-directory test-bindings)
 	@echo "all tests passed"
 
 asan:
