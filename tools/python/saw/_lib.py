@@ -229,6 +229,10 @@ _gen = None
 WM_INPUTS = WM_OUTPUTS = None  # set by gen()
 _blas_get = _blas_set = None  # OpenBLAS's thread-count functions, when BLAS is OpenBLAS
 _blas_lock = threading.Lock()
+# Serial HDF5 is not thread-safe and ctypes releases the GIL during a call: table loads
+# (saw's only HDF5 calls from this package) take turns. h5py keeps its own lock, so a
+# program should not open saw tables and use h5py from two threads at the same moment.
+hdf5_lock = threading.Lock()
 
 
 def gen():

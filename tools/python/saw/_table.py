@@ -28,9 +28,10 @@ class Table:
     def __init__(self, path, config=None):
         self._t = ctypes.c_void_p()
         err = _lib.Error()
-        rc = _lib.rt.saw_table_load_for_config(
-            ctypes.byref(self._t), _lib.path_arg(path),
-            None if config is None else _lib.path_arg(config), ctypes.byref(err))
+        with _lib.hdf5_lock:
+            rc = _lib.rt.saw_table_load_for_config(
+                ctypes.byref(self._t), _lib.path_arg(path),
+                None if config is None else _lib.path_arg(config), ctypes.byref(err))
         _lib.check(rc, err)
         self.path = path
         t = self._t

@@ -138,6 +138,25 @@ def test_clamp_and_refuse(table):
         table.lookup(0, 0, np.array([[2.0], [np.nan]]), 40)
 
 
+def test_threads_share_one_table(table):
+    import threading
+    pts = random_points(table, 50000, 0.02, 9)
+    ref = table.lookup(*pts)
+    got = [None] * 4
+
+    def work(k):
+        got[k] = table.lookup(*pts)
+
+    ts = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for th in ts:
+        th.start()
+    for th in ts:
+        th.join()
+    for g in got:
+        for name in table.outputs:
+            assert np.array_equal(g[name], ref[name])
+
+
 def test_errors_carry_saws_message(tmp_path):
     for path, cls in ((tmp_path / "nope.h5", saw.FileError), (CONFIG, saw.HDF5Error)):
         with pytest.raises(cls) as e:
