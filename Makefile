@@ -233,8 +233,10 @@ MEX_CFLAGS := -O2 -g -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Werror -Wno-unuse
 MEX_RPATH  := -Wl,-rpath,'\$$ORIGIN/..' -Wl,-rpath,'\$$ORIGIN/../../../lib'
 MEX_WING   := aerobeamsaw saw_solve saw_speeds saw_modes
 MEX_FILES  := $(OCT_DIR)/saw_table.mex $(patsubst %,$(OCT_DIR)/%.mex,$(MEX_WING))
-HAVE_OCTAVE := $(shell command -v $(MKOCTFILE) >/dev/null 2>&1 && command -v octave >/dev/null 2>&1 && echo yes)
-HAVE_PYTEST := $(shell $(PYTHON) -c "import numpy, pytest" >/dev/null 2>&1 && echo yes)
+# (probed when a target needs them, not on every make)
+HAVE_OCTAVE = command -v $(MKOCTFILE) >/dev/null 2>&1 && command -v octave >/dev/null 2>&1
+HAVE_PYTEST = $(PYTHON) -c "import numpy, pytest" >/dev/null 2>&1
+SKIP_HINT   = install them with: sh tools/install-deps.sh --bindings
 BIND_ENV = SAW_BIN=$(abspath $(BUILD)) SAW_LIB_DIR=$(abspath $(BUILD)) \
            SAW_DEFAULT_TABLE=$(abspath tables/default.h5) OMP_NUM_THREADS=2 OPENBLAS_NUM_THREADS=1
 .PHONY: octave test-bindings test-octave test-python bench-bindings
@@ -253,40 +255,27 @@ $(patsubst %,$(OCT_DIR)/%.mex,$(MEX_WING)): $(OCT_DIR)/saw_wing.o $(GEN_SO) $(RT
 	$(MKOCTFILE) --mex -o $@ $< -L$(BUILD) -lsaw_gen -lsaw_runtime $(MEX_RPATH)
 
 test-bindings:
-ifeq ($(HAVE_PYTEST),yes)
-	@$(MAKE) --no-print-directory test-python
-else
-	@echo "test-bindings: Python tests SKIPPED ($(PYTHON) lacks numpy or pytest: sh tools/install-deps.sh --bindings)"
-	@test "$(SAW_REQUIRE_BINDINGS)" != 1
-endif
-ifeq ($(HAVE_OCTAVE),yes)
-	@$(MAKE) --no-print-directory test-octave
-else
-	@echo "test-bindings: Octave tests SKIPPED (no $(MKOCTFILE)/octave: sh tools/install-deps.sh --bindings)"
-	@test "$(SAW_REQUIRE_BINDINGS)" != 1
-endif
+	@if $(HAVE_PYTEST); then $(MAKE) --no-print-directory test-python; else \
+	  echo "test-bindings: Python tests SKIPPED ($(PYTHON) lacks numpy or pytest; $(SKIP_HINT))"; \
+	  test "$(SAW_REQUIRE_BINDINGS)" != 1; fi
+	@if $(HAVE_OCTAVE); then $(MAKE) --no-print-directory test-octave; else \
+	  echo "test-bindings: Octave tests SKIPPED (no $(MKOCTFILE) or octave; $(SKIP_HINT))"; \
+	  test "$(SAW_REQUIRE_BINDINGS)" != 1; fi
 
 test-python: all tables/default.h5
 	cd tools/python && $(BIND_ENV) $(PYTHON) -m pytest -q -p no:cacheprovider tests
 
 test-octave: all octave tables/default.h5
-	$(BIND_ENV) SAW_OCT_DIR=$(abspath $(OCT_DIR)) octave --no-gui --norc --quiet \
+	$(BIND_ENV) octave --no-gui --norc --quiet \
 	  --eval "addpath('$(abspath $(OCT_DIR))', '$(abspath tools/octave)'); exit(test_saw())"
 
 bench-bindings: all tables/default.h5
-ifeq ($(HAVE_PYTEST),yes)
-	@echo "== tools/python/bench_lookup.py"
-	@$(BIND_ENV) PYTHONPATH=tools/python $(PYTHON) tools/python/bench_lookup.py
-else
-	@echo "bench-bindings: Python benchmark SKIPPED (needs numpy; sh tools/install-deps.sh --bindings)"
-endif
-ifeq ($(HAVE_OCTAVE),yes)
-	@$(MAKE) --no-print-directory octave
-	@echo "== tools/octave/bench_saw.m"
-	@$(BIND_ENV) octave --no-gui --norc --quiet \
-	  --eval "addpath('$(abspath $(OCT_DIR))', '$(abspath tools/octave)'); bench_saw()"
-else
-	@echo "bench-bindings: Octave benchmark SKIPPED (no $(MKOCTFILE)/octave)"
-endif
+	@if $(HAVE_PYTEST); then echo "== tools/python/bench_lookup.py"; \
+	  $(BIND_ENV) PYTHONPATH=tools/python $(PYTHON) tools/python/bench_lookup.py; else \
+	  echo "bench-bindings: Python benchmark SKIPPED (no numpy; $(SKIP_HINT))"; fi
+	@if $(HAVE_OCTAVE); then $(MAKE) --no-print-directory octave && \
+	  echo "== tools/octave/bench_saw.m" && $(BIND_ENV) octave --no-gui --norc --quiet \
+	  --eval "addpath('$(abspath $(OCT_DIR))', '$(abspath tools/octave)'); bench_saw()"; else \
+	  echo "bench-bindings: Octave benchmark SKIPPED (no $(MKOCTFILE) or octave; $(SKIP_HINT))"; fi
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
