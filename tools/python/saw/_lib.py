@@ -24,7 +24,7 @@ NOUT = 18            # SAW_TABLE_NOUT
 WM_NIN = 6           # SAW_WM_NIN
 WM_NOUT = 14         # SAW_WM_NOUT
 SIM_NCOL = 22        # SAW_SIM_NCOL
-MC_NMETRIC, MC_NSTAT, MC_NENV, MC_NDISP = 12, 5, 6, 4
+MC_NMETRIC, MC_NSTAT, MC_NENV, MC_NDISP = 14, 5, 6, 4  # include/saw/mc.h
 
 
 # ---- errors ---------------------------------------------------------------------------
