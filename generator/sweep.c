@@ -15,6 +15,7 @@
  */
 #include "saw/sweep.h"
 #include "saw/io.h"
+#include "saw/flutter.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -348,6 +349,11 @@ static int write_body(writer *w, const char *path, const saw_sweep_grid *g, cons
     bad |= put_double_attr(r, "Ixx_kgm2", a->Ixx_kgm2);
     bad |= put_double_attr(r, "rho_kg_m3", a->rho_kg_m3);
     bad |= put_double_attr(r, "mass_kg", a->mass_kg);
+    bad |= put_double_attr(r, "flutter_speed_m_s", a->flutter_speed_m_s);
+    bad |= put_double_attr(r, "flutter_frequency_hz", a->flutter_frequency_hz);
+    bad |= put_int_attr(r, "flutter_mode", a->flutter_mode);
+    bad |= put_int_attr(r, "flutter_modes", a->flutter_modes);
+    bad |= put_double_attr(r, "flutter_v_max_m_s", a->flutter_v_max_m_s);
     if (bad)
         return saw_error_set(err, SAW_E_HDF5, "%s: cannot write root attributes: %s", path,
                              h5_reason(w->why));
@@ -445,6 +451,37 @@ static const saw_axis *wing_axis(const saw_wing *w, int a)
            : a == SAW_AX_LEF   ? &w->lef_deg
            : a == SAW_AX_ALPHA ? &w->alpha_deg
                                : &w->speed_m_s;
+}
+
+/* The wing's flutter speed for the table's attributes: the same analysis as saw-gen
+ * flutter and saw-gen speeds (p-k, mode count converged). A failed analysis leaves it
+ * unknown (NaN), which the runtime reports as "not checked"; it never fails the table. */
+static void flutter_stage(const saw_wing *wing, saw_sweep_result *res)
+{
+    saw_flutter_options fo;
+    saw_flutter_options_default(&fo);
+    fo.v1_m_s = wing->v_max_m_s;
+    saw_flutter *fl = NULL;
+    saw_flutter_result fr;
+    saw_flutter_convergence fc;
+    saw_error e;
+    memset(&fr, 0, sizeof fr);
+    res->flutter_m_s = res->flutter_hz = NAN;
+    res->flutter_mode = res->flutter_modes = 0;
+    res->flutter_v_max_m_s = fo.v1_m_s;
+    if (saw_flutter_wing_converged(wing, -1, &fo, SAW_FLUTTER_CONV_TOL, &fl, &fr, &fc, &e) ==
+        SAW_OK) {
+        res->flutter_modes = fc.modes[fc.n_steps - 1];
+        if (fr.flutter_branch >= 0) {
+            res->flutter_m_s = fr.flutter_m_s;
+            res->flutter_hz = fr.flutter_hz;
+            res->flutter_mode = fr.flutter_branch + 1;
+        } else {
+            res->flutter_m_s = INFINITY;
+        }
+    }
+    saw_flutter_result_free(&fr);
+    saw_flutter_free(fl);
 }
 
 int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_result *res,
@@ -670,6 +707,8 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
     res->stage_s[SAW_SWEEP_STAGE_SOLVE] = t3 - t2;
     res->wall_time_s = t3 - t0;
     res->warm_start = o->warm_start;
+    flutter_stage(wing, res);
+    res->wall_time_s = saw_cli_now() - t0;
     rc = SAW_OK;
 out:
     if (th) {
@@ -708,6 +747,11 @@ int saw_sweep_write_result(const char *path, const saw_wing *wing, saw_sweep_res
     a.Ixx_kgm2 = wing->Ixx_kgm2;
     a.rho_kg_m3 = wing->rho_kg_m3;
     a.mass_kg = wing->mass_kg;
+    a.flutter_speed_m_s = res->flutter_m_s;
+    a.flutter_frequency_hz = res->flutter_hz;
+    a.flutter_mode = res->flutter_mode;
+    a.flutter_modes = res->flutter_modes;
+    a.flutter_v_max_m_s = res->flutter_v_max_m_s;
     double t0 = saw_cli_now();
     int rc =
         saw_sweep_write(path, &res->grid, res->data, res->status, res->iterations, &a, stop, err);

@@ -81,6 +81,23 @@ static void put_clean(FILE *f, const char *text)
 
 static const char *const status_names[4] = {"converged", "not_converged", "diverged", "stalled"};
 
+/* The wing's flutter speed as the sweep recorded it (the runtime's envelope guard). */
+static void flutter_text(const saw_table *t)
+{
+    double vf = saw_table_attr_num(t, "flutter_speed_m_s");
+    double vmax = saw_table_attr_num(t, "flutter_v_max_m_s");
+    printf("\nflutter (p-k, docs/flutter.md):\n");
+    if (isnan(vf))
+        printf("  unknown (the table records no flutter speed)\n");
+    else if (isinf(vf))
+        printf("  none below %.4g m/s\n", vmax);
+    else
+        printf("  flutter_speed_m_s  %.4f\n  flutter_frequency_hz %.4f (branch of mode %.0f, "
+               "%.0f modes)\n",
+               vf, saw_table_attr_num(t, "flutter_frequency_hz"),
+               saw_table_attr_num(t, "flutter_mode"), saw_table_attr_num(t, "flutter_modes"));
+}
+
 int saw_sim_cmd_info(int argc, char **argv)
 {
     static const struct option longopts[] = {{"config", required_argument, NULL, 'c'},
@@ -184,6 +201,18 @@ int saw_sim_cmd_info(int argc, char **argv)
             else
                 saw_cli_json_num(stdout, saw_table_attr_num(t, nm), 17);
         }
+        double vf = saw_table_attr_num(t, "flutter_speed_m_s");
+        printf("}, \"flutter\": {\"speed_m_s\": ");
+        if (isinf(vf))
+            printf("\"none\"");
+        else
+            saw_cli_json_num(stdout, vf, 10);
+        printf(", \"frequency_hz\": ");
+        saw_cli_json_num(stdout, saw_table_attr_num(t, "flutter_frequency_hz"), 10);
+        printf(", \"mode\": ");
+        saw_cli_json_num(stdout, saw_table_attr_num(t, "flutter_mode"), 10);
+        printf(", \"v_max_m_s\": ");
+        saw_cli_json_num(stdout, saw_table_attr_num(t, "flutter_v_max_m_s"), 10);
         printf("}}\n");
     } else {
         printf("table ");
@@ -225,6 +254,7 @@ int saw_sim_cmd_info(int argc, char **argv)
         printf("\naircraft constants of the derived columns:\n");
         for (int i = 0; i < nair; i++)
             printf("  %-18s %.10g\n", aircraft[i], saw_table_attr_num(t, aircraft[i]));
+        flutter_text(t);
     }
     saw_table_free(t);
     return 0;

@@ -1030,6 +1030,9 @@ char *saw_config_canonical(const saw_wing *w)
     put_array(f, "grid.lef_deg", w->lef_deg.v, w->lef_deg.n);
     put_array(f, "grid.alpha_deg", w->alpha_deg.v, w->alpha_deg.n);
     put_array(f, "grid.speed_m_s", w->speed_m_s.v, w->speed_m_s.n);
+    /* the table records the wing's flutter speed, which these choose the model of */
+    fprintf(f, "flutter.section_aero = %d\nflutter.sweep_terms = %d\n", w->flutter_section_aero,
+            w->flutter_sweep_terms);
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) {
         free(buf);

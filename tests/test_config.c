@@ -1011,9 +1011,10 @@ Test(config_flutter, bad_values_refused_with_line_and_what_is_legal)
     }
 }
 
-/* The [flutter] options change no table, so they stay out of the canonical text (a table is
- * not stale because of them); docs/config.md. */
-Test(config_flutter, not_part_of_the_canonical_hash)
+/* The table records the wing's flutter speed, which the [flutter] options choose the model
+ * of: they are part of the canonical text, so a table made with other options is stale
+ * (docs/config.md). */
+Test(config_flutter, part_of_the_canonical_hash)
 {
     char h0[65], h1[65];
     saw_error e;
@@ -1024,9 +1025,9 @@ Test(config_flutter, not_part_of_the_canonical_hash)
     accept(t);
     saw_config_hash(&W, h1, &e);
     char *c = saw_config_canonical(&W);
-    cr_assert_null(strstr(c, "flutter"));
+    cr_assert_not_null(strstr(c, "flutter.section_aero"));
     free(c);
     saw_config_free(&W);
     free(t);
-    cr_assert_str_eq(h0, h1);
+    cr_assert_str_neq(h0, h1);
 }

@@ -18,6 +18,7 @@
 #include "saw/aero.h"
 #include "saw/config.h"
 #include "saw/sweep.h"
+#include "saw/flutter.h"
 #include "saw/table.h"
 
 static char dir[256];
@@ -490,4 +491,43 @@ Test(sweep, interrupted_program_leaves_previous_file)
     cr_assert_str_eq(now, "previous table contents\n");
     free(now);
     cr_assert_eq(count_tmp(), 0);
+}
+
+/* The table records the wing's flutter speed as saw-gen flutter / speeds compute it (the
+ * converged p-k analysis), for the runtime's envelope guard; the same for any thread count. */
+Test(sweep, flutter_speed_recorded_in_the_table)
+{
+    saw_wing w;
+    load_wing(&w, SMALL, NULL, NULL);
+    saw_sweep_result r1, r2;
+    run(&w, 1, 1, 1, &r1);
+    run(&w, 2, 1, 1, &r2);
+    saw_flutter_options fo;
+    saw_flutter_options_default(&fo);
+    fo.v1_m_s = w.v_max_m_s;
+    saw_flutter *fl = NULL;
+    saw_flutter_result fr;
+    saw_flutter_convergence fc;
+    saw_error e;
+    cr_assert_eq(saw_flutter_wing_converged(&w, -1, &fo, SAW_FLUTTER_CONV_TOL, &fl, &fr, &fc, &e),
+                 SAW_OK, "%s", e.msg);
+    cr_assert_geq(fr.flutter_branch, 0, "the default wing flutters below v_max");
+    cr_expect_eq(r1.flutter_m_s, fr.flutter_m_s);
+    cr_expect_eq(r1.flutter_hz, fr.flutter_hz);
+    cr_expect_eq(r1.flutter_mode, fr.flutter_branch + 1);
+    cr_expect_eq(r2.flutter_m_s, r1.flutter_m_s, "thread-independent");
+    char path[300];
+    snprintf(path, sizeof path, "%s/fl.h5", dir);
+    cr_assert_eq(saw_sweep_write_result(path, &w, &r1, NULL, &e), SAW_OK, "%s", e.msg);
+    saw_table *t = NULL;
+    cr_assert_eq(saw_table_load(&t, path, NULL, &e), SAW_OK, "%s", e.msg);
+    cr_expect_eq(saw_table_attr_num(t, "flutter_speed_m_s"), fr.flutter_m_s);
+    cr_expect_eq(saw_table_attr_num(t, "flutter_frequency_hz"), fr.flutter_hz);
+    cr_expect_eq(saw_table_attr_num(t, "flutter_v_max_m_s"), w.v_max_m_s);
+    saw_table_free(t);
+    saw_flutter_result_free(&fr);
+    saw_flutter_free(fl);
+    saw_sweep_result_free(&r1);
+    saw_sweep_result_free(&r2);
+    saw_config_free(&w);
 }

@@ -1123,7 +1123,7 @@ static void long_name(hid_t f)
 Test(table, attributes_bounded_before_they_are_read)
 {
     edit_and_expect("many.h5", many_attributes,
-                    "root group has 2021 attributes, more than the 64 a saw table may have");
+                    "attributes, more than the 64 a saw table may have");
     edit_and_expect("big.h5", big_fixed_string,
                     "root group: attribute 'big': 40000 bytes of stored values, more than the "
                     "16384 a saw table attribute may hold");
@@ -1551,7 +1551,7 @@ Test(table, programs_refuse_bad_tables_in_one_line)
         {"elink.h5", NULL, external_link, "'lift' is an external link"},
         {"zero.h5", NULL, external_storage, "dataset 'lift' keeps its values in external files"},
         {"unwritten.h5", NULL, never_written, "dataset 'lift': 0 bytes of values stored"},
-        {"many.h5", NULL, many_attributes, "root group has 2021 attributes"},
+        {"many.h5", NULL, many_attributes, "attributes, more than the 64 a saw table may have"},
         {"v1e.h5", NULL, schema_not_integer, "'schema_version' = 1.0000000001 is not an integer"},
         {"ixx.h5", NULL, ixx_zero, IXX_WHY},
         {"slow.h5", NULL, tiny_speed, SPEED_WHY},

@@ -56,6 +56,12 @@ typedef struct saw_sweep_attrs {
     double Ixx_kgm2;               /* [kg m^2] roll inertia */
     double rho_kg_m3;              /* [kg/m^3] air density */
     double mass_kg;                /* [kg] aircraft mass */
+    /* The wing's linear flutter (docs/flutter.md), for the runtime's envelope guard */
+    double flutter_speed_m_s;      /* [m/s]; inf: none up to flutter_v_max_m_s; NaN unknown */
+    double flutter_frequency_hz;   /* [Hz]; NaN when none */
+    int flutter_mode;              /* 1-based in-vacuo mode whose branch goes unstable; 0 none */
+    int flutter_modes;             /* modes of the converged analysis */
+    double flutter_v_max_m_s;      /* [m/s] highest speed analysed */
 } saw_sweep_attrs;
 
 /* Progress callback: called from one thread at a time, with points done so far. */
@@ -94,6 +100,10 @@ typedef struct saw_sweep_result {
     int warm_start;                /* the option the points were solved with */
     saw_aero_timing aero;          /* solver cost split summed over threads (o->timing) */
     char config_sha256[65];        /* hash of the wing's canonical config */
+    double flutter_m_s, flutter_hz;/* the wing's flutter (p-k, modes converged; inf / NaN:
+                                      none up to flutter_v_max_m_s; NaN / NaN: not found) */
+    int flutter_mode, flutter_modes;
+    double flutter_v_max_m_s;
 } saw_sweep_result;
 
 /* Sweep the wing's [grid]. A grid or constants the table loader would refuse
