@@ -229,6 +229,28 @@ static void json_eval(FILE *f, const saw_tune_eval *e)
     fprintf(f, "}, \"all_met\": %s}", all ? "true" : "false");
 }
 
+/* The flutter envelope (docs/scenario.md [envelope]): tuning flies the scenario's schedule
+ * or the given constant speeds; past V_F / margin it warns here (mode = strict is refused
+ * by every case's simulation). */
+static void envelope_warning(const saw_scenario *sc, const saw_table *tab, const double *speeds,
+                             int n_speeds)
+{
+    double vf = !isnan(sc->env_flutter_m_s) ? sc->env_flutter_m_s
+                : tab                       ? saw_table_attr_num(tab, "flutter_speed_m_s")
+                                            : NAN;
+    double vmin, vmax;
+    saw_scenario_speed_range(sc, &vmin, &vmax);
+    if (speeds) {
+        vmax = 0;
+        for (int i = 0; i < n_speeds; i++)
+            vmax = fmax(vmax, speeds[i]);
+    }
+    if (vf > 0 && !isinf(vf) && vmax * sc->env_margin > vf)
+        fprintf(stderr, NAME ": warning: %s: the cases fly up to %.2f m/s = %.3f V_F (V_F %.2f "
+                        "m/s); the flutter margin %.3g is not met\n",
+                sc->path, vmax, vmax / vf, vf, sc->env_margin);
+}
+
 int saw_sim_cmd_tune(int argc, char **argv)
 {
     enum { O_STRAT = 256, O_SPEEDS, O_SEEDS, O_SEED, O_TURB, O_PARAMS, O_EVALS, O_MARGIN,
@@ -401,6 +423,7 @@ int saw_sim_cmd_tune(int argc, char **argv)
         status = 2;
         goto done;
     }
+    envelope_warning(&sc, tab, to.speeds, to.n_speeds);
     progress_ctx pc = {saw_cli_now(), 0.0, quiet || json, 0};
     to.progress = progress;
     to.progress_ctx = &pc;
