@@ -40,7 +40,7 @@
 
 enum key_id {
     P_SEMI_SPAN, P_ROOT_CHORD, P_TIP_CHORD, P_SWEEP, P_EA_XC, P_MASS_XC, P_AIRFOIL,
-    S_N, S_EI, S_GJ, S_K, S_M, S_IP, S_XA,
+    S_N, S_EI, S_GJ, S_K, S_M, S_IP, S_XA, S_BAL_M, S_BAL_XC,
     C_TE_SEC, C_LE_SEC, C_TE_HINGE, C_LE_HINGE, C_TE_SHAPE, C_LE_SHAPE,
     C_TE_MIN, C_TE_MAX, C_LE_MIN, C_LE_MAX,
     A_MASS, A_IXX, A_IZZ, A_IXZ, A_S, A_B,
@@ -70,6 +70,8 @@ static const struct keydef {
     [S_M] = {"structure", "m_kg_m", 1},
     [S_IP] = {"structure", "Ip_kgm", 1},
     [S_XA] = {"structure", "x_alpha_m", 0},
+    [S_BAL_M] = {"structure", "balance_mass_kg_m", 0},
+    [S_BAL_XC] = {"structure", "balance_xc", 0},
     [C_TE_SEC] = {"controls", "te_sections", 1},
     [C_LE_SEC] = {"controls", "le_sections", 1},
     [C_TE_HINGE] = {"controls", "te_hinge_xc", 1},
@@ -659,6 +661,51 @@ static int get_axis(const pstate *P, int id, const char *def, saw_axis *ax, doub
     return SAW_OK;
 }
 
+/* The optional balance mass: m_b [kg/m] per unit EA length with its centre of gravity at
+ * chord fraction balance_xc, i.e. x_b = (balance_xc - ea_xc) c_n aft of the EA. It is lumped
+ * on a line (its inertia about its own c.g. neglected: a rod of radius r adds m_b r^2 / 2,
+ * 1e-3 of m_b x_b^2 for r = 5 mm at x_b = 0.1 m). Combined with the box's m, x_alpha and Ip
+ * about the EA by the parallel-axis theorem (docs/config.md, "Balance mass"):
+ *   m' = m + m_b,   x_alpha' = x_alpha + (m_b / m') (x_b - x_alpha),   Ip' = Ip + m_b x_b^2.
+ * x_alpha' is written as an update, not (m x_alpha + m_b x_b) / m', so that m_b = 0 leaves
+ * every value bitwise unchanged: the canonical text and hash of a wing without a balance
+ * mass are those it had before the keys existed. The new mass axis lies between the box's
+ * and the balance's, so inside the chord, and Ip' - m' x_alpha'^2 = (Ip - m x_alpha^2)
+ * + m m_b (x_b - x_alpha)^2 / m' > 0: the box's checks carry over. */
+static int add_balance(const pstate *P, saw_wing *w)
+{
+    int n = w->n_sections, rc;
+    if (given(P, S_BAL_M) != given(P, S_BAL_XC)) {
+        int have = given(P, S_BAL_M) ? S_BAL_M : S_BAL_XC;
+        int missing = have == S_BAL_M ? S_BAL_XC : S_BAL_M;
+        return fail(P, missing, "missing (%s on line %d needs it: give both or neither)",
+                    KEYS[have].key, P->r[have].line);
+    }
+    for (int i = 0; i < n; i++)
+        w->balance_m[i] = w->balance_xc[i] = 0;
+    if (!given(P, S_BAL_M))
+        return SAW_OK;
+    if ((rc = get_sections(P, S_BAL_M, n, w->balance_m)) != SAW_OK ||
+        (rc = get_sections(P, S_BAL_XC, n, w->balance_xc)) != SAW_OK)
+        return rc;
+    for (int i = 0; i < n; i++) {
+        if (!(w->balance_m[i] >= 0))
+            return fail(P, S_BAL_M, "section %d: must be >= 0, got %g", i + 1, w->balance_m[i]);
+        if (!(w->balance_xc[i] > 0 && w->balance_xc[i] < 1))
+            return fail(P, S_BAL_XC, "section %d: must be a chord fraction in (0, 1), got %g",
+                        i + 1, w->balance_xc[i]);
+    }
+    double cosL = cos(w->sweep_deg * DEG);
+    for (int i = 0; i < n; i++) {
+        double cn = saw_config_chord_at(w, (i + 0.5) / n) * cosL; /* normal chord, as above */
+        double mb = w->balance_m[i], xb = (w->balance_xc[i] - w->ea_xc) * cn;
+        w->m[i] += mb;
+        w->x_alpha[i] += mb / w->m[i] * (xb - w->x_alpha[i]);
+        w->Ip[i] += mb * xb * xb;
+    }
+    return SAW_OK;
+}
+
 static int fill(pstate *P, const char *dir, saw_wing *w)
 {
     int rc;
@@ -719,6 +766,7 @@ static int fill(pstate *P, const char *dir, saw_wing *w)
                         "section %d: must exceed m*x_alpha^2 = %g (Ip is about the EA), got %g",
                         i + 1, mx2, w->Ip[i]);
     }
+    TRY(add_balance(P, w));
 
     /* [controls] */
     TRY(get_range_sections(P, C_TE_SEC, n, &w->te_first, &w->te_last));

@@ -247,6 +247,81 @@ Test(config, x_alpha_given_overrides)
     free(u);
 }
 
+/* A balance mass combined with the box by the parallel-axis theorem (docs/config.md,
+ * "Balance mass"): by hand for the BASE box (m 1.2, mass axis 0.45 c, Ip 0.01, EA 0.4 c,
+ * sweep 30) with 0.6 kg/m at 5 % chord on sections 3-4 only. */
+Test(config, balance_mass_parallel_axis_theorem)
+{
+    accept(BASE);
+    double m0 = W.m[0], xa0 = W.x_alpha[0], ip0 = W.Ip[0];
+    saw_config_free(&W);
+    char *t = with(BASE, "Ip_kgm",
+                   "Ip_kgm = 0.01\nbalance_mass_kg_m = 0, 0, 0.6, 0.6\n"
+                   "balance_xc = 0.05");
+    accept(t);
+    for (int i = 0; i < 4; i++) {
+        double eta = (i + 0.5) / 4, cn = (0.4 - 0.1 * eta) * cos(30 * M_PI / 180);
+        double mb = i >= 2 ? 0.6 : 0, xbox = 0.05 * cn, xb = -0.35 * cn;
+        double m = 1.2 + mb, xa = (1.2 * xbox + mb * xb) / m, ip = 0.01 + mb * xb * xb;
+        cr_assert_float_eq(W.m[i], m, 1e-15, "section %d", i + 1);
+        cr_assert_float_eq(W.x_alpha[i], xa, 1e-15, "section %d", i + 1);
+        cr_assert_float_eq(W.Ip[i], ip, 1e-15, "section %d", i + 1);
+        cr_assert_eq(W.balance_m[i], mb);
+        cr_assert_eq(W.balance_xc[i], 0.05);
+        /* the section's centre of gravity: the mass-weighted chord position */
+        double xc = 0.4 + W.x_alpha[i] / cn;
+        cr_assert_float_eq(xc, (1.2 * 0.45 + mb * 0.05) / m, 1e-14, "section %d", i + 1);
+    }
+    /* no balance mass on section 1: its values are the box's, bitwise */
+    cr_assert(W.m[0] == m0 && W.x_alpha[0] == xa0 && W.Ip[0] == ip0);
+    saw_config_free(&W);
+    free(t);
+}
+
+/* The balance mass enters the hash through the section's m, x_alpha and Ip: a zero balance
+ * mass changes nothing (bitwise), a non-zero one changes the hash, and the same section
+ * properties written directly hash the same. */
+Test(config, balance_mass_in_the_hash_through_the_section_properties)
+{
+    char h0[65], hz[65], hb[65], hd[65];
+    saw_error e;
+    accept(BASE);
+    saw_config_hash(&W, h0, &e);
+    saw_config_free(&W);
+    char *z = with(BASE, "Ip_kgm", "Ip_kgm = 0.01\nbalance_mass_kg_m = 0\nbalance_xc = 0.1");
+    accept(z);
+    saw_config_hash(&W, hz, &e);
+    saw_config_free(&W);
+    cr_assert_str_eq(h0, hz, "a zero balance mass changed the wing");
+    char *b = with(BASE, "Ip_kgm", "Ip_kgm = 0.01\nbalance_mass_kg_m = 0.6\nbalance_xc = 0.1");
+    accept(b);
+    saw_config_hash(&W, hb, &e);
+    char line[3][512];
+    int len[3] = {0, 0, 0};
+    const char *key[3] = {"m_kg_m", "Ip_kgm", "x_alpha_m"};
+    const double *v[3] = {W.m, W.Ip, W.x_alpha};
+    for (int k = 0; k < 3; k++) {
+        len[k] = snprintf(line[k], sizeof line[k], "%s = ", key[k]);
+        for (int i = 0; i < 4; i++)
+            len[k] += snprintf(line[k] + len[k], sizeof line[k] - (size_t)len[k], "%s%.17g",
+                               i ? ", " : "", v[k][i]);
+    }
+    saw_config_free(&W);
+    cr_assert_str_neq(h0, hb, "the balance mass did not change the hash");
+    char ipxa[1100];
+    snprintf(ipxa, sizeof ipxa, "%s\n%s", line[1], line[2]);
+    char *d1 = with(BASE, "m_kg_m", line[0]);
+    char *d = with(d1, "Ip_kgm", ipxa);
+    accept(d);
+    saw_config_hash(&W, hd, &e);
+    saw_config_free(&W);
+    cr_assert_str_eq(hb, hd, "the same section properties written directly hash differently");
+    free(z);
+    free(b);
+    free(d1);
+    free(d);
+}
+
 Test(config, isa_density)
 {
     /* U.S. Standard Atmosphere 1976 tables by geometric altitude: rho(0) = 1.225,
@@ -536,7 +611,7 @@ Test(config_bad, unknown_key)
     char want[512];
     snprintf(want, sizeof want,
              "t.ini:%d: CK_Nm2: unknown key in [structure] (known: n_sections, EI_Nm2, GJ_Nm2, "
-             "K_Nm2, m_kg_m, Ip_kgm, x_alpha_m)",
+             "K_Nm2, m_kg_m, Ip_kgm, x_alpha_m, balance_mass_kg_m, balance_xc)",
              line_of(t, "CK_Nm2"));
     refuse(t, want);
     free(t);
@@ -759,6 +834,43 @@ Test(config_bad, mass_axis_outside_chord)
              "t.ini:%d: x_alpha_m: section 1: mass axis at 1.29396 of the normal chord, "
              "outside (0, 1)",
              line_of(t, "x_alpha_m"));
+    refuse(t, want);
+    free(t);
+}
+
+Test(config_bad, balance_mass_without_its_position)
+{
+    char *t = with(BASE, "Ip_kgm", "Ip_kgm = 0.01\nbalance_mass_kg_m = 0.5");
+    char want[256];
+    snprintf(want, sizeof want,
+             "t.ini: [structure] balance_xc: missing (balance_mass_kg_m on line %d needs it: "
+             "give both or neither)",
+             line_of(t, "balance_mass_kg_m"));
+    refuse(t, want);
+    free(t);
+    t = with(BASE, "Ip_kgm", "Ip_kgm = 0.01\nbalance_xc = 0.05");
+    snprintf(want, sizeof want,
+             "t.ini: [structure] balance_mass_kg_m: missing (balance_xc on line %d needs it: "
+             "give both or neither)",
+             line_of(t, "balance_xc"));
+    refuse(t, want);
+    free(t);
+}
+
+Test(config_bad, balance_mass_negative_or_outside_the_chord)
+{
+    char *t = with(BASE, "Ip_kgm",
+                   "Ip_kgm = 0.01\nbalance_mass_kg_m = 0, 0.2, -0.1, 0\n"
+                   "balance_xc = 0.05");
+    char want[256];
+    snprintf(want, sizeof want, "t.ini:%d: balance_mass_kg_m: section 3: must be >= 0, got -0.1",
+             line_of(t, "balance_mass_kg_m"));
+    refuse(t, want);
+    free(t);
+    t = with(BASE, "Ip_kgm", "Ip_kgm = 0.01\nbalance_mass_kg_m = 0.5\nbalance_xc = 0.05 .. -0.05");
+    snprintf(want, sizeof want,
+             "t.ini:%d: balance_xc: section 3: must be a chord fraction in (0, 1), got -0.0125",
+             line_of(t, "balance_xc"));
     refuse(t, want);
     free(t);
 }

@@ -58,11 +58,19 @@ typedef struct saw_wing {
     double EI[SAW_CONFIG_MAX_SECTIONS];       /* [N m^2] bending stiffness */
     double GJ[SAW_CONFIG_MAX_SECTIONS];       /* [N m^2] torsional stiffness */
     double K[SAW_CONFIG_MAX_SECTIONS];        /* [N m^2] bending-torsion coupling, K^2 < EI GJ */
+    /* m, Ip, x_alpha: the section's mass properties, box and balance mass together
+     * (docs/config.md, "Balance mass"), as the beam and the flutter analysis use them;
+     * without a balance mass they are the keys m_kg_m, Ip_kgm and x_alpha_m (or its
+     * derivation (mass_axis_xc - ea_xc) c_n) unchanged. */
     double m[SAW_CONFIG_MAX_SECTIONS];        /* [kg/m] mass per unit EA length */
     double Ip[SAW_CONFIG_MAX_SECTIONS];       /* [kg m] polar mass moment of inertia per length
                                                  about the EA */
-    double x_alpha[SAW_CONFIG_MAX_SECTIONS];  /* [m] mass axis aft of the EA (from the key
-                                                 x_alpha_m, else (mass_axis_xc-ea_xc)*c_n) */
+    double x_alpha[SAW_CONFIG_MAX_SECTIONS];  /* [m] mass axis aft of the EA */
+    double balance_m[SAW_CONFIG_MAX_SECTIONS];  /* [kg/m] balance mass per unit EA length
+                                                   (key balance_mass_kg_m; 0 = none) */
+    double balance_xc[SAW_CONFIG_MAX_SECTIONS]; /* [-] its centre of gravity aft of the LE,
+                                                   fraction of the normal chord (key
+                                                   balance_xc; 0 when the keys are absent) */
 
     /* [controls]: sections are 0-based inclusive ranges here (the file uses 1-based) */
     int te_first, te_last;      /* sections carrying the TE surface */
