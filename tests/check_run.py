@@ -47,7 +47,8 @@ def cmd_json(*args):
 
 rep = json.load(open(os.path.join(out, "report.json")))
 expected = ["fig2.png", "fig3.png", "fig4.png", "fig7_te.png", "fig7_te-reversal.png",
-            "fig7_allocate.png", "mc/mc_hist.png", "mc/mc_envelope.png", "table_explorer.png"]
+            "fig7_allocate.png", "flutter.png", "mc/mc_hist.png", "mc/mc_envelope.png",
+            "table_explorer.png"]
 for f in expected:
     p = os.path.join(out, f)
     if p not in rep["figures"]:
@@ -65,6 +66,26 @@ for key, got in (("te_reversal_alpha2_m_s", s2["te_reversal_m_s"]),
     if sp[key] != got:
         fail.append("speeds.%s: report %r, saw-gen speeds %r" % (key, sp[key], got))
 
+# the flutter point: the report's copy equals a fresh `saw-gen flutter`, and `saw-gen speeds`
+# prints the same speed (to its 0.01 m/s) and mode
+fl = cmd_json("saw-gen", "flutter", "--config", config, "--json")
+ff = fl["flutter"] or {}
+fr = rep["flutter"]
+for key, got in (("speed_m_s", ff.get("speed_m_s")), ("freq_hz", ff.get("freq_hz")),
+                 ("branch", ff.get("branch")), ("branch_mode_hz", ff.get("branch_mode_hz")),
+                 ("modes", fl["modes"]), ("method", fl["method"]),
+                 ("converged", fl["mode_convergence"]["converged"]),
+                 ("divergence_m_s", fl["divergence_m_s"])):
+    if fr[key] != got:
+        fail.append("flutter.%s: report %r, saw-gen flutter %r" % (key, fr[key], got))
+if fr["speed_m_s"] is None:
+    if s2["flutter_m_s"] is not None:
+        fail.append("flutter: report none, saw-gen speeds %r" % s2["flutter_m_s"])
+elif s2["flutter_m_s"] is None or abs(s2["flutter_m_s"] - fr["speed_m_s"]) > 0.005 or \
+        s2["flutter_mode"] != fr["branch"]:
+    fail.append("flutter: report %r m/s (branch %r), saw-gen speeds %r m/s (mode %r)" %
+                (fr["speed_m_s"], fr["branch"], s2["flutter_m_s"], s2["flutter_mode"]))
+
 for s, r in rep["strategies"].items():
     fresh = cmd_json("saw-sim", "run", "--tables", table, "--scenario", scenario, "--strategy", s,
                      "-o", os.path.join(out, "check_%s.csv" % s), "--json")
@@ -75,4 +96,5 @@ for s, r in rep["strategies"].items():
 if fail:
     print("\n".join(fail))
     sys.exit(1)
-print("check_run: %d figures valid, report equals the commands" % len(expected))
+print("check_run: %d figures valid, report (speeds, flutter, runs) equals the commands" %
+      len(expected))

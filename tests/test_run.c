@@ -1,6 +1,7 @@
 /*
- * test_run.c -- `make run` end to end (issue 8): tools/run.sh on the default wing writes every
- * figure as a valid PNG and a report whose numbers equal those of the individual commands
+ * test_run.c -- `make run` end to end: tools/run.sh on the default wing writes every figure
+ * (the flutter V-g diagram among them) as a valid PNG and a report whose numbers -- the
+ * characteristic and flutter speeds, the runs -- equal those of the individual commands
  * (checked by tests/check_run.py, which reruns them). A small Monte Carlo batch and
  * validation set keep it quick; the pipeline is the one `make run` executes.
  */
@@ -37,11 +38,14 @@ Test(run, make_run_pipeline_figures_and_report)
     }
     cr_assert_eq(rc, 0, "tools/run.sh failed (%d)", rc);
 
-    /* the printed report names the speeds, each strategy, the validation, the figures */
+    /* the printed report names the speeds, the flutter speed, each strategy, the validation,
+     * the figures */
     snprintf(cmd, sizeof cmd,
              "grep -q 'TE roll reversal' %s/report.txt && grep -q 'allocate' %s/report.txt &&"
-             " grep -q 'validation' %s/report.txt && grep -q 'fig7_te.png' %s/report.txt",
-             dir, dir, dir, dir);
+             " grep -q 'validation' %s/report.txt && grep -q 'fig7_te.png' %s/report.txt &&"
+             " grep -q '^  flutter (saw-gen flutter)  *[0-9.]* m/s' %s/report.txt &&"
+             " grep -q 'flutter.png' %s/report.txt",
+             dir, dir, dir, dir, dir, dir);
     cr_assert_eq(system(cmd), 0, "report text incomplete");
 
     snprintf(cmd, sizeof cmd,

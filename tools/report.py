@@ -32,6 +32,7 @@ def main():
     try:
         s2 = load(os.path.join(d, "speeds_a2.json"))
         s04 = load(os.path.join(d, "speeds_a04.json"))
+        fl = load(os.path.join(d, "flutter.json"))
         runs = {s: load(os.path.join(d, "run_%s.json" % s))
                 for s in ("te", "te-reversal", "allocate")}
         mc = load(os.path.join(d, "mc.json"))
@@ -45,9 +46,17 @@ def main():
         "le_reversal_alpha2_m_s": s2["le_reversal_m_s"],
         "critical_alpha04_m_s": s04["critical_m_s"],
     }
+    f = fl["flutter"] or {}
+    rep["flutter"] = {
+        "method": fl["method"], "modes": fl["modes"],
+        "converged": fl["mode_convergence"]["converged"],
+        "speed_m_s": f.get("speed_m_s"), "freq_hz": f.get("freq_hz"),
+        "branch": f.get("branch"), "branch_mode_hz": f.get("branch_mode_hz"),
+        "divergence_m_s": fl["divergence_m_s"],
+    }
     rep["strategies"] = {
         s: {k: r[k] for k in ("rms_err_deg_s", "settle_worst_s", "windows_tracked", "windows",
-                              "saturated_s", "max_tef_deg", "max_lef_deg")}
+                              "saturated_s", "max_tef_deg", "max_lef_deg", "envelope")}
         for s, r in runs.items()}
     rep["monte_carlo"] = {
         "runs": mc["runs"], "n_ok": mc["n_ok"], "w20_m_s": mc["w20_m_s"],
@@ -72,6 +81,26 @@ def main():
     p("  TE roll reversal, alpha 2   %s" % speed(s2["te_reversal_m_s"]))
     p("  LE roll reversal, alpha 2   %s" % speed(s2["le_reversal_m_s"]))
     p("  critical speed, alpha 0.4   %s" % speed(s04["critical_m_s"]))
+    fr = rep["flutter"]
+    if fr["speed_m_s"] is None:
+        p("  flutter (saw-gen flutter)   none in the speed range")
+    else:
+        i = fl["natural_hz"].index(fr["branch_mode_hz"]) if fr["branch_mode_hz"] in \
+            fl["natural_hz"] else None
+        kind = "" if i is None else " " + fl["mode_character"][i]
+        p("  flutter (saw-gen flutter)   %.2f m/s  %.3f Hz, branch of mode %d (%.2f Hz%s); "
+          "%s, %d modes%s" %
+          (fr["speed_m_s"], fr["freq_hz"], fr["branch"], fr["branch_mode_hz"], kind,
+           "p-k" if fr["method"] == "pk" else fr["method"], fr["modes"],
+           "" if fr["converged"] else ", NOT converged"))
+    env = rep["strategies"]["allocate"]["envelope"]
+    vf = env["v_flutter_m_s"]
+    if vf is None:
+        known = "V_F not in the scenario or the table"
+    else:
+        known = "V_F %.2f m/s from the %s, V/V_F %.3f (at most 1/%.2f)" % (
+            vf, env["v_flutter_source"], env["v_peak_over_v_flutter"], env["flutter_margin"])
+    p("  paper scenario peak speed   %.2f m/s (saw-sim run; %s)" % (env["v_peak_m_s"], known))
     p("paper scenario, Fig. 7 (saw-sim run):")
     p("  %-12s %10s %10s %9s %10s" % ("strategy", "RMS deg/s", "settle s", "tracked",
                                       "sat. s"))

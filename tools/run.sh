@@ -1,6 +1,6 @@
 #!/bin/sh
-# make run: the whole story on the default wing -- characteristic speeds, the data and
-# figures of the paper's Figs. 2-4 and 7, three control strategies on the paper scenario, a
+# make run: the whole story on the default wing -- characteristic speeds, the flutter
+# speed and its V-g diagram, the data and figures of the paper's Figs. 2-4 and 7, three control strategies on the paper scenario, a
 # Monte Carlo gust batch, the table validated against direct solves -- every figure to out/
 # and a short report at the end (also out/report.json). Every step is a plain saw-gen /
 # saw-sim command: rerun any of them by hand to check a number.
@@ -21,6 +21,11 @@ if [ "$TAB" = tables/default.h5 ]; then make -s tables >&2; fi
 log "characteristic speeds"
 $B/saw-gen speeds --config "$CFG" --alpha-deg 2 --json > "$OUT/speeds_a2.json"
 $B/saw-gen speeds --config "$CFG" --alpha-deg 0.4 --json > "$OUT/speeds_a04.json"
+
+log "flutter: p-k and k-method"
+$B/saw-gen flutter --config "$CFG" -o "$OUT/vg.csv" --json > "$OUT/flutter.json"
+$B/saw-gen flutter --config "$CFG" --method k -o "$OUT/vg_k.csv" --json > "$OUT/flutter_k.json"
+$PY tools/plot_flutter.py "$OUT/vg.csv" "$OUT/vg_k.csv" -o "$OUT/flutter.png" >&2
 
 log "data of Figs. 2-4"
 for f in 2 3 4; do $B/saw-gen curves --figure $f --config "$CFG" -o "$OUT/fig$f.csv" >&2; done
