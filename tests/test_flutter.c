@@ -709,21 +709,38 @@ static saw_flutter *default_wing(saw_wing *w, int N)
     return f;
 }
 
-Test(default_wing, pk_and_k_method_agree_at_the_flutter_point)
+/* p-k and the k-method solve the same equation at g = 0, so they find the same flutter point
+ * (speed and frequency); the p-k root there is harmonic. Each names the unstable branch after
+ * the in-vacuo mode it continues from, and away from g = 0 the two approximate the damped
+ * partner differently: on the default wing, whose balance mass makes the bending and torsion
+ * branches meet near 11 Hz (docs/default-wing.md), p-k continues the flutter root from the
+ * bending mode and the k-method from the torsion mode -- the same pair, labelled from opposite
+ * ends. Without the balance mass the labels agree. */
+static void pk_and_k_agree(const char *text, int same_label)
 {
     saw_wing w;
-    saw_flutter *f = default_wing(&w, 6);
+    parse(&w, text);
+    saw_error e;
+    saw_flutter *f = NULL;
+    cr_assert_eq(saw_flutter_create_from_wing(&f, &w, 6, -1, &e), SAW_OK, "%s", e.msg);
     saw_flutter_result p = solve(f, SAW_FLUTTER_PK, 1, 1, 150, 0),
                        k = solve(f, SAW_FLUTTER_K, 1, 1, 150, 0);
-    cr_log_info("default wing: p-k %.6f m/s %.6f Hz branch %d; k %.6f m/s %.6f Hz branch %d",
-                p.flutter_m_s, p.flutter_hz, p.flutter_branch + 1, k.flutter_m_s, k.flutter_hz,
+    cr_log_info("%s: p-k %.6f m/s %.6f Hz branch %d; k %.6f m/s %.6f Hz branch %d",
+                same_label ? "box without balance mass" : "default wing", p.flutter_m_s,
+                p.flutter_hz, p.flutter_branch + 1, k.flutter_m_s, k.flutter_hz,
                 k.flutter_branch + 1);
     cr_assert(isfinite(p.flutter_m_s));
     cr_assert(fabs(p.flutter_m_s / k.flutter_m_s - 1) < 1e-6 &&
               fabs(p.flutter_hz / k.flutter_hz - 1) < 1e-6);
-    cr_assert_eq(p.flutter_branch, k.flutter_branch);
-    /* at the flutter point the p-k root is harmonic: g = 0 there */
-    saw_flutter_result q = solve(f, SAW_FLUTTER_PK, p.flutter_m_s - 39, 1, p.flutter_m_s, 0);
+    if (same_label)
+        cr_assert_eq(p.flutter_branch, k.flutter_branch);
+    else
+        cr_assert(p.flutter_branch == 0 && k.flutter_branch == 1,
+                  "bending-torsion pair expected (p-k 1, k 2), got %d and %d",
+                  p.flutter_branch + 1, k.flutter_branch + 1);
+    /* at the flutter point the p-k root is harmonic: g = 0 there (grid from [1, 2) m/s) */
+    const double v0 = p.flutter_m_s - floor(p.flutter_m_s - 1);
+    saw_flutter_result q = solve(f, SAW_FLUTTER_PK, v0, 1, p.flutter_m_s, 0);
     cr_assert(fabs(q.g[p.flutter_branch * q.n_pts + q.n_pts - 1]) < 1e-8, "g at V_F: %g",
               q.g[p.flutter_branch * q.n_pts + q.n_pts - 1]);
     saw_flutter_result_free(&p);
@@ -731,6 +748,18 @@ Test(default_wing, pk_and_k_method_agree_at_the_flutter_point)
     saw_flutter_result_free(&q);
     saw_flutter_free(f);
     saw_config_free(&w);
+}
+
+Test(default_wing, pk_and_k_method_agree_at_the_flutter_point)
+{
+    char *t = slurp("tables/default.ini");
+    pk_and_k_agree(t, 0);
+    char *u = edit(t, "balance_mass_kg_m", "", "");
+    char *b = edit(u, "balance_xc", "", "");
+    pk_and_k_agree(b, 1);
+    free(t);
+    free(u);
+    free(b);
 }
 
 static int same_result(const saw_flutter_result *a, const saw_flutter_result *b)
@@ -815,7 +844,7 @@ Test(programs, flutter_csv_one_row_per_branch_and_speed)
 {
     char out[16384], args[512], path[128];
     snprintf(path, sizeof path, "build/test_flutter_vg.%d.csv", (int)getpid());
-    snprintf(args, sizeof args, "flutter --modes 4 --speeds 10:2:60 -o %s --json", path);
+    snprintf(args, sizeof args, "flutter --modes 4 --speeds 10:2:120 -o %s --json", path);
     cr_assert_eq(run_gen(args, out, sizeof out), 0, "%s", out);
     const double VF = json_get(out, "speed_m_s");
     FILE *f = fopen(path, "r");
@@ -838,8 +867,8 @@ Test(programs, flutter_csv_one_row_per_branch_and_speed)
     }
     fclose(f);
     remove(path);
-    cr_assert_eq(rows, 4 * 26, "rows %d", rows);
-    cr_assert(fabs(meta - VF) < 1e-6 * VF);
+    cr_assert_eq(rows, 4 * 56, "rows %d", rows);
+    cr_assert(isfinite(VF) && fabs(meta - VF) < 1e-6 * VF, "%g vs %g", meta, VF);
 }
 
 Test(programs, speeds_reports_the_flutter_speed_of_the_flutter_command)
