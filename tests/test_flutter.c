@@ -736,8 +736,8 @@ static void pk_and_k_agree(const char *text, int same_label)
         cr_assert_eq(p.flutter_branch, k.flutter_branch);
     else
         cr_assert(p.flutter_branch == 0 && k.flutter_branch == 1,
-                  "bending-torsion pair expected (p-k 1, k 2), got %d and %d",
-                  p.flutter_branch + 1, k.flutter_branch + 1);
+                  "bending-torsion pair expected (p-k 1, k 2), got %d and %d", p.flutter_branch + 1,
+                  k.flutter_branch + 1);
     /* at the flutter point the p-k root is harmonic: g = 0 there (grid from [1, 2) m/s) */
     const double v0 = p.flutter_m_s - floor(p.flutter_m_s - 1);
     saw_flutter_result q = solve(f, SAW_FLUTTER_PK, v0, 1, p.flutter_m_s, 0);
