@@ -3,7 +3,7 @@
 
     saw-gen flutter -o out/vg.csv                        (p-k, the default)
     saw-gen flutter --method k -o out/vg_k.csv           (k-method, V-g)
-    tools/plot_flutter.py out/vg.csv [out/vg_k.csv] -o out/flutter.png [--vmax 100]
+    tools/plot_flutter.py out/vg.csv [out/vg_k.csv] -o out/flutter.png [--vmax 100] [--branches 4]
 
 One figure, two panels sharing the speed axis: damping g (> 0 unstable; p-k g = 2 gamma,
 k-method the V-g structural damping) and frequency [Hz] of every branch, each branch in its
@@ -59,11 +59,13 @@ def segments(xs, ys):
         yield seg_x, seg_y
 
 
-def draw(ax_g, ax_f, path, style, vmax, label_branches):
+def draw(ax_g, ax_f, path, style, vmax, nbranch, label_branches):
     meta, branches = read_vg(path)
     cmap = plt.get_cmap("tab10")
     method = "?"
     for b, rows in sorted(branches.items()):
+        if nbranch is not None and b > nbranch:
+            continue
         rows = [r for r in rows if vmax is None or r["speed_m_s"] <= vmax]
         if not rows:
             continue
@@ -94,12 +96,14 @@ def main():
     ap.add_argument("--vmax", type=float, default=None, help="[m/s] right end of the speed axis")
     ap.add_argument("--gmin", type=float, default=-1.0, help="lower end of the g axis [default -1]")
     ap.add_argument("--gmax", type=float, default=0.5, help="upper end of the g axis [default 0.5]")
+    ap.add_argument("--branches", type=int, default=None,
+                    help="draw only the first N branches [default all]")
     a = ap.parse_args()
     if len(a.csv) > 2:
         sys.exit("plot_flutter.py: at most two files (p-k and k-method)")
     fig, (ax_g, ax_f) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 7.0))
     for i, path in enumerate(a.csv):
-        draw(ax_g, ax_f, path, "-" if i == 0 else "--", a.vmax, i == 0)
+        draw(ax_g, ax_f, path, "-" if i == 0 else "--", a.vmax, a.branches, i == 0)
     ax_g.axhline(0.0, color="0.5", lw=0.8)
     ax_g.set_ylim(a.gmin, a.gmax)
     ax_g.set_ylabel("damping g  (> 0 unstable)")

@@ -25,7 +25,10 @@ $B/saw-gen speeds --config "$CFG" --alpha-deg 0.4 --json > "$OUT/speeds_a04.json
 log "flutter: p-k and k-method"
 $B/saw-gen flutter --config "$CFG" -o "$OUT/vg.csv" --json > "$OUT/flutter.json"
 $B/saw-gen flutter --config "$CFG" --method k -o "$OUT/vg_k.csv" --json > "$OUT/flutter_k.json"
-$PY tools/plot_flutter.py "$OUT/vg.csv" "$OUT/vg_k.csv" -o "$OUT/flutter.png" >&2
+VF_MAX=$($PY -c 'import json, sys; print(json.load(open(sys.argv[1]))["speeds_m_s"][2])' \
+    "$OUT/flutter.json")
+$PY tools/plot_flutter.py "$OUT/vg.csv" "$OUT/vg_k.csv" -o "$OUT/flutter.png" --vmax "$VF_MAX" \
+    --branches 4 >&2
 
 log "data of Figs. 2-4"
 for f in 2 3 4; do $B/saw-gen curves --figure $f --config "$CFG" -o "$OUT/fig$f.csv" >&2; done
