@@ -1,6 +1,6 @@
 /*
  * aero.c -- the nonlinear static aeroelastic solver of the swept semi-wing (paper eqs.
- * (2)-(3), DESIGN.md §5); the formulation is written out in docs/aeroelastic.md.
+ * (2)-(3), docs/aeroelastic.md §1); the formulation is written out in docs/aeroelastic.md.
  *
  * Loads, per beam e (station = the beam's mid-point, s_e along the EA, arm y_e = s_e cos L,
  * undeformed):
@@ -767,7 +767,7 @@ static int check_point(const saw_aero_model *m, const saw_aero_point *pt, saw_er
     const saw_wing *w = &m->wing;
     if (!pt)
         return saw_error_set(err, SAW_E_INVAL, "aero solve: no point");
-    /* name the input a NaN / Inf came in by (issue 9: refused with its origin) */
+    /* name the input a NaN / Inf came in by (docs/reliability.md: refused with its origin) */
     const double in[6] = {pt->tef_deg, pt->lef_deg, pt->alpha_deg, pt->speed_m_s, pt->p_rad_s,
                           pt->wg_m_s};
     static const char *const in_name[6] = {"tef_deg", "lef_deg", "alpha_deg", "speed_m_s",

@@ -1,6 +1,6 @@
 /*
  * beam.c -- the composite wing box as root-clamped, bending-torsion coupled beams along
- * the elastic axis (paper eq. (1), DESIGN.md §3): exact static element stiffness,
+ * the elastic axis (paper eq. (1), docs/theory.md §1): exact static element stiffness,
  * consistent mass, assembly, one Cholesky factorization reused for every load case, and
  * natural modes by the symmetric generalized eigensolver.
  *

@@ -1,6 +1,6 @@
 /*
  * cmd_modes.c -- saw-gen modes: natural frequencies and mode shapes of the wing box
- * (DESIGN.md §3): the first N modes of the root-clamped coupled beams of a config, each with
+ * (docs/theory.md §1): the first N modes of the root-clamped coupled beams of a config, each with
  * its dominant character and the tip amplitudes of its mass-normalised shape.
  *
  * Character by kinetic energy: of phi^T M phi = 1, the bending (w, w' dofs) part E_b and

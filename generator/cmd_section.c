@@ -1,6 +1,6 @@
 /*
  * cmd_section.c -- saw-gen section: the 2-D panel method for one section with its LE/TE
- * surfaces (DESIGN.md §4). One row per angle of attack: alpha, Cl, Cm about c/4, Cm about
+ * surfaces (docs/theory.md §2). One row per angle of attack: alpha, Cl, Cm about c/4, Cm about
  * --moment-xc; --cp writes the panel pressures, --json one JSON document.
  */
 #include <getopt.h>

@@ -1,6 +1,6 @@
 /*
  * cmd_solve.c -- saw-gen solve: one nonlinear static aeroelastic solve of the right
- * semi-wing (DESIGN.md §5, generator/aero.c): lift, rolling and pitching moments, tip
+ * semi-wing (docs/aeroelastic.md §1, generator/aero.c): lift, rolling and pitching moments, tip
  * deflection and streamwise twist, the tangent sensitivities, iterations and status;
  * optionally the per-station state as CSV.
  */

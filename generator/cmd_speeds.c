@@ -1,6 +1,6 @@
 /*
  * cmd_speeds.c -- saw-gen speeds: the wing's characteristic speeds at a rigid angle of
- * attack (DESIGN.md §5, saw_aero_speeds_find): static divergence (tangent of the
+ * attack (docs/aeroelastic.md §1, saw_aero_speeds_find): static divergence (tangent of the
  * linearized problem singular), TE and LE roll reversal (dM/d delta = 0, the same zero as
  * the aircraft's dL/d delta under antisymmetric deflection) and the paper's critical speed
  * (semi-wing lift independent of the TE deflection, Fig. 3), each to 0.01 m/s; and the linear

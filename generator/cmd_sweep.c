@@ -1,6 +1,6 @@
 /*
  * cmd_sweep.c -- saw-gen sweep: solve the static aeroelastic problem over the config's
- * [grid] (TEF x LEF x alpha x V, OpenMP) and write the HDF5 table (issue 5).
+ * [grid] (TEF x LEF x alpha x V, OpenMP) and write the HDF5 table.
  *
  * Ctrl-C / SIGTERM: the handler only sets a flag (the program's, not the library's); the
  * sweep polls it, stops, and nothing is written, so an earlier file at the target is left

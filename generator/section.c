@@ -1,5 +1,5 @@
 /*
- * section.c -- 2-D section aerodynamics (see saw/section.h, DESIGN.md §4).
+ * section.c -- 2-D section aerodynamics (see saw/section.h, docs/theory.md §2).
  *
  * Geometry: the base contour is re-panelled (airfoil.c), then the TE and LE surfaces are
  * deflected by a map of the plane (below), then the linear-vorticity panel method in the
@@ -32,7 +32,7 @@
  *   Cm about (x_ref, 0) = Cm_LE + x_ref C_N (C_N along body +y; Cm + nose up).
  * So evaluation at any alpha is two trig functions and a dozen multiplications.
  *
- * Control surfaces (DESIGN.md §2: TE > 0 trailing edge down, LE > 0 leading edge down).
+ * Control surfaces (docs/theory.md, Conventions: TE > 0 trailing edge down, LE > 0 leading edge down).
  * Local coordinates of a surface with hinge H = (x_h, y_c(x_h)) on the camber line:
  * u = dir (x - x_h) >= 0 along the surface away from the hinge (dir = +1 TE, -1 LE),
  * v = y - y_c(x_h); E = the surface's chord fraction (1 - x_h for TE, x_h for LE).

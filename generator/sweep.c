@@ -55,7 +55,7 @@ void saw_sweep_options_default(saw_sweep_options *o)
 /* ---------------------------------------------------------------------------------------
  * Node record: semi-wing outputs + Table I aircraft derivatives.
  *
- * Antisymmetric deflection about the point (DESIGN.md §2): the left surface at +delta, the
+ * Antisymmetric deflection about the point (docs/theory.md, Conventions): the left surface at +delta, the
  * right at -delta; the left wing is the right wing's mirror, so M_left(delta) = M(delta) and
  * M_right = M(-delta), and L = M_left - M_right gives dL/ddelta = 2 dM/ddelta.
  * A roll rate p > 0 raises the right wing's angle by p y / V and lowers the left's by the

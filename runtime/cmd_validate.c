@@ -1,6 +1,5 @@
 /*
- * cmd_validate.c -- saw-sim validate: the table against direct solves (DESIGN.md §7,
- * issue 7).
+ * cmd_validate.c -- saw-sim validate: the table against direct solves (docs/theory.md §8, §12).
  *
  * 1. Points. N random points strictly inside the grid (off every breakpoint), drawn from a
  *    counter-based Philox4x64 stream keyed by the seed, so point i is the same whatever N
@@ -14,7 +13,7 @@
  * 2. Scenario (--scenario S). The scenario is run twice with the same gusts, on the table
  *    and on direct solves (the sim's direct provider, saw/direct.h: one solve per wing per
  *    step), and p(t) and the four surface deflections are compared sample by sample.
- *    Direct runs cost ~10^3-10^4 times a table run (DESIGN.md §11); --dt and --duration
+ *    Direct runs cost ~10^3-10^4 times a table run (README, Performance); --dt and --duration
  *    shorten them.
  * Exit status 1 if a checked output's max relative error, the RMS p difference relative to
  * the reference amplitude max|p_ref|, or a surface's RMS difference relative to its
@@ -336,7 +335,7 @@ int saw_sim_cmd_validate(int argc, char **argv)
         return usage("--tables: required");
     if ((dt > 0 || duration > 0 || strategy >= 0) && !scn_path)
         return usage("--dt, --duration and --strategy need --scenario");
-    saw_cli_interrupt_exit(NAME, NULL); /* Ctrl-C: one line, exit 1 (issue 9) */
+    saw_cli_interrupt_exit(NAME, NULL); /* Ctrl-C: one line, exit 1 (docs/reliability.md) */
     if (pairs < 0)
         pairs = points < DEFAULT_PAIRS ? points : DEFAULT_PAIRS;
     if (pairs > points) {

@@ -749,7 +749,7 @@ static int fill(pstate *P, const char *dir, saw_wing *w)
     if (given(P, S_XA))
         TRY(get_sections(P, S_XA, n, w->x_alpha));
     for (int i = 0; i < n; i++) {
-        /* chord normal to the EA at the beam's mid-span (DESIGN.md §5, sections normal to EA) */
+        /* chord normal to the EA at the beam's mid-span (docs/aeroelastic.md §1, sections normal to EA) */
         double cn = saw_config_chord_at(w, (i + 0.5) / n) * cosL;
         if (!given(P, S_XA))
             w->x_alpha[i] = (w->mass_axis_xc - w->ea_xc) * cn;

@@ -10,7 +10,7 @@
  *      u_g = sigma_u z_u, p_g = sigma_p z_p.
  *    The exact update over dt with a = e^{-dt/tau} is
  *      z_{k+1} = a z_k + sqrt(1 - a^2) eta_k,  eta_k ~ N(0, 1)               (*)
- *    (the stationary Ornstein-Uhlenbeck transition; DESIGN.md §9).
+ *    (the stationary Ornstein-Uhlenbeck transition; docs/theory.md §10).
  *  - w (double pole at lambda = V/L_w): in the dimensionless time s = lambda t
  *      d zeta/ds = A zeta + w(s),  A = [[-1, 1], [0, -1]],  B = [0, 1]^T,
  *    w unit-intensity; the transfer from w to zeta_2 is 1/(S+1), to zeta_1 1/(S+1)^2, so

@@ -1,5 +1,5 @@
 /*
- * bench_aero.c -- cost of one static aeroelastic solve on the default wing (DESIGN.md §11):
+ * bench_aero.c -- cost of one static aeroelastic solve on the default wing (README, Performance):
  * median wall time per converged solve over a spread of grid points (prepared sections, cold
  * start d0 = 0), Newton iterations, and the split between section evaluation, assembly of
  * loads/tangent, and LU factorization + solves. Also: warm-started solves, the fixed-point

@@ -1,5 +1,5 @@
 /*
- * bench_mc.c -- Monte Carlo throughput (issue 7): runs per second of the paper scenario
+ * bench_mc.c -- Monte Carlo throughput: runs per second of the paper scenario
  * (tables/paper.ini) with moderate Dryden turbulence at dt = 2 ms on the default table,
  * on 1 and 2 threads, and the projected time of 10,000 runs (target: < 60 s on 2 cores).
  * Also the cost of one turbulence step (constant and varying speed), and both aero

@@ -1,5 +1,5 @@
 /*
- * bench_sim.c -- closed-loop simulation timings (issue 6 "Must show"):
+ * bench_sim.c -- closed-loop simulation timings:
  *   ns per closed-loop RK4 step (table aero, 8 lookups per step),
  *   wall time of the 50 s paper run at dt = 1 ms (target <= 20 ms),
  *   the same with aero once per step (sim.aero_eval = step),

@@ -1,6 +1,6 @@
 /* bench_sweep.c -- the default grid (tables/default.ini) swept with 1 and 2 threads: points,
  * wall time, points per second, the 2-thread speedup, and the fraction of time in each
- * stage (model, section factoring, Newton solves, HDF5 write). Targets (issue 5): the
+ * stage (model, section factoring, Newton solves, HDF5 write). Targets (README, Performance): the
  * default grid in under 30 s with 2 threads, a 2-thread speedup of at least 1.8. Also the
  * per-pair variant (no shared prepare stage: each thread factors the pairs it sweeps) for
  * comparison, and the mean Newton iterations with and without warm starts. */

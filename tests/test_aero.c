@@ -5,7 +5,7 @@
  * NACA0012) is strip theory with constant section constants taken from the section module
  * itself (lift slope a, aerodynamic centre, flap derivatives), for which the torsional
  * equation GJ theta'' + q c e a theta = -q c (e a_d + c c_md) delta on the flap has closed
- * solutions (DESIGN.md §5, derivation in docs/aeroelastic.md). Then the sweep trend,
+ * solutions (docs/aeroelastic.md §1, derivation in docs/aeroelastic.md). Then the sweep trend,
  * sensitivities against finite differences of full solves, Newton's order, the fixed point,
  * divergence and stall status, bad input, and the default wing's windows through the real
  * programs.

@@ -1,6 +1,6 @@
 /*
  * test_faults.c -- output files under injected faults, and NaN/Inf at the public functions
- * (issue 9).
+ * (docs/reliability.md).
  *
  * Part 1 runs the real programs ($SAW_BIN/saw-gen, $SAW_BIN/saw-sim) in a child process
  * with a fault arranged between fork and exec, and asks of every faulty run what a user

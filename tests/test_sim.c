@@ -355,7 +355,7 @@ Test(sim, create_refuses_missing_pieces)
     saw_scenario_free(&sc);
 }
 
-/* ---- closed loop on the default wing's table (issue 6 "Must show") ------------------- */
+/* ---- closed loop on the default wing's table ------------------- */
 
 #include <sys/wait.h>
 #include <unistd.h>

@@ -418,7 +418,7 @@ Test(turb, forward_euler_would_inflate_variance)
 {
     /* The forward-Euler recursion z+ = (1 - dt/tau) z + sqrt(2 dt/tau) eta of the same
      * normalized p filter has the stationary variance 2/(2 - dt/tau) (sd factor
-     * sqrt(2/(2 - dt/tau)), DESIGN.md §9); the exact update has 1. Same noise for both. */
+     * sqrt(2/(2 - dt/tau)), docs/theory.md §10); the exact update has 1. Same noise for both. */
     double dt = 0.020;
     saw_turb_params p = test_params(dt);
     saw_turb_spec s;

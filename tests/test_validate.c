@@ -1,5 +1,5 @@
 /*
- * test_validate.c -- saw-sim validate on the default table (issue 7): rolling moment and
+ * test_validate.c -- saw-sim validate on the default table: rolling moment and
  * lift within 0.5 % of their range at 1000 random off-grid points; p(t) of the paper
  * scenario within 1 % of the reference amplitude (RMS) against direct solves; a threshold
  * the errors exceed fails the command; stale configs are refused; results do not depend

@@ -1,6 +1,6 @@
 /*
  * saw/aero.h -- the nonlinear static aeroelastic solver of the swept semi-wing (paper eqs.
- * (2)-(3), DESIGN.md §5): beam stiffness + panel-method section loads by simple sweep
+ * (2)-(3), docs/aeroelastic.md §1): beam stiffness + panel-method section loads by simple sweep
  * theory, Newton with the analytic tangent (or the paper's fixed-point iteration), and
  * sensitivities from the converged tangent.
  *
@@ -12,7 +12,7 @@
  *                                                        prepared (tef, lef) pairs
  *   saw_aero_solver_free(ws); saw_aero_model_free(model);
  *
- * Semi-wing = the right wing. Outputs (DESIGN.md §2): lift_N is the semi-wing's total
+ * Semi-wing = the right wing. Outputs (docs/theory.md, Conventions): lift_N is the semi-wing's total
  * upward aerodynamic force; M_Nm its moment about the body x axis through the root,
  * positive for upward lift: M = sum (lift_i y_i + t_i sin L) l_e, the vertical force's arm
  * plus the body-x component of the section torque t_i about the swept EA (docs/
@@ -96,7 +96,7 @@ int saw_aero_solve(saw_aero_solver *s, const saw_aero_point *pt, const double *d
 const double *saw_aero_solver_state(const saw_aero_solver *s);
 int saw_aero_solver_stations(const saw_aero_solver *s, saw_aero_station *st);
 
-/* Characteristic speeds at a rigid alpha (DESIGN.md §5). A speed that does not exist below
+/* Characteristic speeds at a rigid alpha (docs/aeroelastic.md §1). A speed that does not exist below
  * wing->v_max_m_s is reported as NaN. Each to 0.01 m/s. */
 typedef struct saw_aero_speeds {
     double divergence_m_s;   /* tangent singular */

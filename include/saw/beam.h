@@ -1,6 +1,6 @@
 /*
  * saw/beam.h -- the composite wing box as root-clamped, bending-torsion coupled beams
- * along the elastic axis (paper eq. (1), DESIGN.md §3).
+ * along the elastic axis (paper eq. (1), docs/theory.md §1).
  *
  * Constitutive law per beam: M = EI w'' + K theta',  T = K w'' + GJ theta'.
  * The element stiffness is the exact static stiffness of a uniform coupled beam (the

@@ -43,8 +43,6 @@ void saw_cli_json_num(FILE *f, double v, int digits);
 double saw_cli_now(void); /* [s] monotonic clock */
 void saw_cli_progress(long done, long total, double t0, int quiet);
 
-/* Added for issue 9 (reliability); declarations only appended below this line. */
-
 /* For commands that compute first and write one output at the end (saw-sim run, mc):
  * SIGINT / SIGTERM remove the temporaries of outputs being written (saw_io), print
  * "<cmd>: interrupted; <out_path> not written (an earlier file is left untouched)" on

@@ -6,7 +6,7 @@
  * Lives in the runtime library because both halves need it: the generator to build the
  * model, the runtime to check a table's recorded hash against a given config.
  *
- * Geometry conventions (DESIGN.md §2-§3): y spanwise to the right, the elastic axis (EA)
+ * Geometry conventions (docs/theory.md: Conventions, §1): y spanwise to the right, the elastic axis (EA)
  * swept back by sweep; chords are streamwise; the wing box is n_sections beams of equal
  * length along the EA, section 0 at the root (clamped), section n-1 at the tip.
  */

@@ -1,5 +1,5 @@
 /*
- * saw/mc.h -- Monte Carlo gust runs of a scenario (DESIGN.md §7, issue 7): N independent
+ * saw/mc.h -- Monte Carlo gust runs of a scenario (docs/theory.md §9): N independent
  * closed-loop runs, each with its own Dryden turbulence (saw/turb.h, keyed by (seed, run))
  * and optional log-normal dispersions of actuator lag, roll inertia and the aerodynamic
  * control / damping moments; OpenMP over runs, one saw_sim per thread, per-run metrics in

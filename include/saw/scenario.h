@@ -1,5 +1,5 @@
 /*
- * saw/scenario.h -- a closed-loop roll scenario (DESIGN.md §7, issue 6): speed schedule,
+ * saw/scenario.h -- a closed-loop roll scenario (docs/scenario.md): speed schedule,
  * speed disturbances, reference roll rate, turbulence, controller, actuators, trim, aero
  * mode, requirements, time step and duration, read from an INI file (libinih) and
  * validated key by key ("paper.ini:14: dt_s: must be > 0, got -1").

@@ -1,7 +1,7 @@
 /*
  * saw/section.h -- 2-D section aerodynamics: airfoil geometry (NACA 4/5-digit, Selig .dat),
  * re-panelling, seamless ('smooth') or 'hinged' LE/TE control surfaces, and an inviscid
- * linear-vorticity panel method with the Kutta condition (DESIGN.md §4).
+ * linear-vorticity panel method with the Kutta condition (docs/theory.md §2).
  *
  * All coefficients are per unit chord, chord = 1, x from the LE (0) to the TE (1).
  * Cl > 0 up; Cm > 0 nose up; alpha > 0 nose up; TE deflection > 0 trailing edge down;
@@ -97,7 +97,7 @@ void saw_section_cp_nodes(const saw_section *s, double alpha_rad, double *cp);
 int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_c,
                             saw_section_coef *out, saw_error *err);
 
-/* Reuse of influence coefficients (DESIGN.md §11: a new (tef, lef) pair must not cost a
+/* Reuse of influence coefficients (README, Performance: a new (tef, lef) pair must not cost a
  * full assembly). A saw_section_ref keeps a geometry's nodes and its assembled (unfactored)
  * panel matrix. saw_section_create_reuse builds the section of o like saw_section_create,
  * but copies from `from` (may be NULL) every matrix entry whose inputs -- the field node and

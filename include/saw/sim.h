@@ -1,6 +1,6 @@
 /*
- * saw/sim.h -- the closed-loop roll simulation (paper eqs. (4)-(9), DESIGN.md §2, §7,
- * issue 6): 1-DOF roll dynamics (optionally the lateral-directional terms of eq. (6)),
+ * saw/sim.h -- the closed-loop roll simulation (paper eqs. (4)-(9), docs/theory.md §9):
+ * 1-DOF roll dynamics (optionally the lateral-directional terms of eq. (6)),
  * four actuators, a PID on the roll-rate error, four control strategies, trim, fixed-step
  * RK4, Dryden and 1 - cos gusts (saw/turb.h), per-run metrics and an optional trace.
  *

@@ -1,6 +1,6 @@
 /*
  * saw/sweep.h -- the table generator: the OpenMP sweep of the static aeroelastic solver over
- * TEF x LEF x alpha x V and the HDF5 writer of the table file (DESIGN.md §6, issue 5).
+ * TEF x LEF x alpha x V and the HDF5 writer of the table file (docs/tables.md).
  *
  * The file schema is the one documented in saw/table.h (shared with the runtime's loader);
  * the per-node record layout is the same as the loaded table's:

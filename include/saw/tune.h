@@ -1,5 +1,5 @@
 /*
- * saw/tune.h -- controller tuning on the table runtime (issue 8, "Controller tuning"): the
+ * saw/tune.h -- controller tuning on the table runtime (docs/theory.md §9): the
  * paper designed its PID with Simulink Response Optimization; this module does the same
  * with a derivative-free search over closed-loop runs of saw/sim.h.
  *

@@ -1,5 +1,5 @@
 /*
- * saw/turb.h -- atmospheric turbulence for the roll simulation (DESIGN.md §7, §9):
+ * saw/turb.h -- atmospheric turbulence for the roll simulation (docs/theory.md §9-§10):
  * Dryden continuous turbulence after MIL-F-8785C / MIL-HDBK-1797 at low altitude
  * (longitudinal u_g, vertical w_g, rolling gust p_g) and discrete 1 - cos gusts.
  *
@@ -23,14 +23,14 @@
  *
  * A saw_turb is a plain value (no heap, no globals): one per simulation, copyable.
  *
- * Sign convention (body axes x forward, y right, z down; DESIGN.md §2): u_g, w_g are the
+ * Sign convention (body axes x forward, y right, z down; docs/theory.md, Conventions): u_g, w_g are the
  * components of the AIR's velocity and p_g = dw_g/dy (MIL-F-8785C) its spanwise gradient,
  * so the aircraft's motion relative to the air is
  *   airspeed      V_air = V - u_g             (u_g > 0: tail-wind gust)
  *   angle of attack alpha_air = alpha - w_g/V  (w_g > 0: down-gust)
  *   roll rate     p_air = p - p_g: the right wing at span station y sees the
  *                 antisymmetric angle (p - p_g) y / V, i.e. the gust part -p_g y/V of
- *                 DESIGN.md §9.
+ *                 docs/theory.md §10.
  */
 #ifndef SAW_TURB_H
 #define SAW_TURB_H
