@@ -26,6 +26,7 @@ static void help(FILE *f)
         f,
         "usage: " NAME " [--config F] [--json] [-o vg.csv] [--method pk|k] [--modes N|auto]\n"
         "                       [--speeds A:STEP:B] [--damping G] [--sweep-terms LIST]\n"
+        "                       [--section-aero panel|thin_airfoil]\n"
         "\n"
         "Linear flutter about the undeformed wing (docs/flutter.md): the beam's stiffness and "
         "mass\n"
@@ -51,6 +52,9 @@ static void help(FILE *f)
         "  --damping G       [-] structural damping g at which flutter is read  [default 0]\n"
         "  --sweep-terms L   all, none or a comma list of washout, twist, pressure: the groups of\n"
         "                    the spanwise convection V sin(sweep) d/ds  [default: the config's]\n"
+        "  --section-aero A  panel or thin_airfoil: the sections' lift slope and aerodynamic\n"
+        "                    centre (panel method, or 2 pi at the quarter chord)\n"
+        "                                                      [default: the config's]\n"
         "  -o, --output F    V-g data as CSV, one row per branch and point, written atomically:\n"
         "                    method, branch, mode_hz [Hz], speed_m_s, freq_hz, g, zeta, sigma_1_s\n"
         "                    (p-k Re s [1/s]), k (omega b_ref / (V cos(sweep)), b_ref the mean\n"
