@@ -201,7 +201,7 @@ $(BUILD)/tests/mutate_table: $(BUILD)/obj/tests/mutate_table.o $(GEN_LIB) $(RT_L
 	$(CC) $(LDFLAGS) -o $@ $< $(GEN_LIB) $(RT_LIB) $(LDLIBS)
 
 # Valgrind needs an uninstrumented build; Criterion's workers are followed into.
-valgrind:
+valgrind: tables/default.h5
 	$(MAKE) BUILD=$(VG_BUILD) OPT="-O1 -g" all $(patsubst tests/%.c,$(VG_BUILD)/tests/%,$(TEST_SRC))
 	sh tools/valgrind.sh $(abspath $(VG_BUILD)) $(patsubst tests/%.c,%,$(TEST_SRC))
 
