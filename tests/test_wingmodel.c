@@ -57,6 +57,17 @@ static int same(double a, double b)
     return (isnan(a) && isnan(b)) || memcmp(&a, &b, sizeof a) == 0;
 }
 
+/* A value of the program against one of this process: the same bits, except under valgrind
+ * (tools/valgrind.sh sets SAW_UNDER_VALGRIND), whose CPU emulation makes OpenBLAS and libm
+ * pick other kernels in this process than in the native program -- the last bits then
+ * differ (seen: the beam's eigenvalues from dsygvd), so 1e-12 relative is asked there. */
+static int same_as_program(double prog, double here)
+{
+    if (!getenv("SAW_UNDER_VALGRIND"))
+        return same(prog, here);
+    return same(prog, here) || fabs(prog - here) <= 1e-12 * fabs(here);
+}
+
 enum { NPT = 4 };
 static const double pts[NPT][SAW_WM_NIN] = {{5, 0, 2, 50, 0, 0},
                                             {-7.5, 3, 6.25, 83, 0.4, -1.5},
@@ -106,7 +117,7 @@ Test(wingmodel, batch_equals_saw_gen_solve_to_the_last_bit)
         cr_assert_eq(sa[j], SAW_AERO_CONVERGED);
         for (int k = 0; k < SAW_WM_NOUT; k++) {
             const double cli = json_number(js, saw_wingmodel_output_names[k]);
-            cr_assert(same(cli, a[k][j]), "point %d %s: CLI %.17g, batch %.17g", j,
+            cr_assert(same_as_program(cli, a[k][j]), "point %d %s: CLI %.17g, batch %.17g", j,
                       saw_wingmodel_output_names[k], cli, a[k][j]);
             cr_assert(same(a[k][j], b[k][NPT - 1 - j]), "point %d %s depends on the order", j,
                       saw_wingmodel_output_names[k]);
@@ -218,7 +229,7 @@ Test(wingmodel, modes_equal_saw_gen_modes)
     for (int k = 0; k < count; k++) {
         p = strstr(p, "{\"mode\":");
         cr_assert_not_null(p);
-        cr_assert(same(json_number(p, "freq_hz"), f[k]), "mode %d: %.17g", k + 1, f[k]);
+        cr_assert(same_as_program(json_number(p, "freq_hz"), f[k]), "mode %d: %.17g", k + 1, f[k]);
         char buf[64];
         snprintf(buf, sizeof buf, "%.6f", split[3 * k + 1]);
         cr_assert_eq(json_number(p, "ke_torsion"), strtod(buf, NULL), "mode %d torsion share",

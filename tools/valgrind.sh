@@ -14,7 +14,8 @@ set -u
 B=$1
 shift
 command -v valgrind >/dev/null || { echo "valgrind.sh: valgrind not installed" >&2; exit 2; }
-export SAW_BIN="$B" SAW_DEFAULT_TABLE="$PWD/tables/default.h5" OMP_NUM_THREADS=2 OPENBLAS_NUM_THREADS=1
+export SAW_BIN="$B" SAW_DEFAULT_TABLE="$PWD/tables/default.h5" SAW_UNDER_VALGRIND=1 OMP_NUM_THREADS=2 \
+    OPENBLAS_NUM_THREADS=1
 # Criterion's own timeouts are wall-clock: give valgrind's ~30x slowdown room.
 VG="valgrind --tool=memcheck --trace-children=yes --trace-children-skip=*/saw-gen,*/saw-sim,*/sh,*/h5dump,*/python3* \
   --child-silent-after-fork=yes --leak-check=full --show-leak-kinds=definite,indirect \
