@@ -101,6 +101,10 @@ typedef struct vlm_work {
 /* Step halvings allowed per Newton step of the coupled system. */
 #define MAX_BACKTRACKS 8
 
+/* Converged solutions the predictor keeps: two, so that a warm start survives one other
+ * solve in between (the other wing of a direct simulation, a check solve). */
+#define PRED_SLOTS 2
+
 struct saw_aero_solver {
     const saw_aero_model *m;
     int n, ndof;
@@ -118,6 +122,16 @@ struct saw_aero_solver {
     double q_n;        /* [Pa] last normal dynamic pressure */
     double *ai;        /* [rad] induced angle per station (zero for strip theory) */
     vlm_work vw;       /* the coupled solve's arrays (vlm only) */
+    /* The last PRED_SLOTS converged solutions (strip theory, Newton) with their tangent along
+     * speed dd/dV = T^-1 dF/dV, a by-product of the sensitivities' solve: a warm start that
+     * is bitwise one of them is extrapolated along it (see solve_core). */
+    struct pred_slot {
+        int used, curved;
+        saw_aero_point pt;
+        double *d, *ddV, *c; /* nd each; c: the second-order term, when curved */
+    } pred[PRED_SLOTS];
+    const struct pred_slot *from; /* the slot the current solve started from, or NULL */
+    int pred_next;
 };
 
 const char *saw_aero_status_name(int status)
@@ -439,10 +453,10 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     const size_t nd = (size_t)m->ndof, ns = (size_t)m->n;
     s->nhist = 0;
     const size_t nh = (size_t)(m->wing.max_iter > 0 ? m->wing.max_iter : 1) + 2;
-    /* One block: d (nd + ng) F R dsave glift gM (5 nd) + T (band) + rhs (4 nd) + hist + 11
-     * station arrays. */
+    /* One block: d (nd + ng) F R dsave glift gM (5 nd) + T (band) + rhs (5 nd) + hist + 11
+     * station arrays + the predictor's slots. */
     const size_t ng = (size_t)m->ng;
-    const size_t total = 6 * nd + ng + BAND_LD * nd + 4 * nd + nh + 11 * ns;
+    const size_t total = 6 * nd + ng + BAND_LD * nd + 5 * nd + nh + 11 * ns + 3 * PRED_SLOTS * nd;
     s->d = calloc(total, sizeof(double));
     s->ipiv = calloc(nd, sizeof(int));
     s->sec = calloc(ns, sizeof *s->sec);
@@ -457,7 +471,7 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     s->glift = p, p += nd;
     s->gM = p, p += nd;
     s->T = p, p += BAND_LD * nd;
-    s->rhs = p, p += 4 * nd;
+    s->rhs = p, p += 5 * nd;
     s->hist = p, p += nh;
     s->alpha_n = p, p += ns;
     s->cl = p, p += ns;
@@ -470,6 +484,11 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     s->dadwp = p, p += ns;
     s->Nn = p, p += ns;
     s->ai = p, p += ns;
+    for (int k = 0; k < PRED_SLOTS; k++) {
+        s->pred[k].d = p, p += nd;
+        s->pred[k].ddV = p, p += nd;
+        s->pred[k].c = p, p += nd;
+    }
     assert(p == s->d + total);
     if (ng > 0 && vlm_work_alloc(&s->vw, nd, ng) != SAW_OK) {
         saw_aero_solver_free(s);
@@ -895,8 +914,8 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
     const double qn = s->q_n, V = pt->speed_m_s, le = m->l_e, xref = m->wing.ea_xc;
     const double h = 2.0 * FLAP_H_DEG * DEG;
     double direct_lift[4] = {0}, direct_M[4] = {0};
-    double *B = s->rhs; /* columns: tef, lef, p, alpha */
-    memset(B, 0, 4 * (size_t)nd * sizeof(double));
+    double *B = s->rhs; /* columns: tef, lef, p, alpha and (strip theory) V */
+    memset(B, 0, 5 * (size_t)nd * sizeof(double));
     const int ng = m->ng;
     double *BG = s->vw.BG; /* the circulations' columns (vlm): h dcl */
     for (int e = 0; e < s->n; e++) {
@@ -923,6 +942,17 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
         dcm[3] = s->cma[e] * da_dalpha;
         const double *fq = m->fq + 6 * e, *ft = m->ft + 6 * e;
         const int *gd = m->gd + 6 * e;
+        if (!ng) {
+            /* dF/dV at fixed d, the predictor's right-hand side: q_n ~ V^2, and the roll
+             * rate's and the gust's angles ~ 1/V */
+            const double da_dV = -cphi * (pt->p_rad_s * y + pt->wg_m_s) / (V * V * m->cosL);
+            const double N = qn * cn * s->cl[e], t = qn * cn * cn * s->cm[e];
+            const double dNV = 2.0 * N / V + qn * cn * s->cla[e] * da_dV;
+            const double dtV = 2.0 * t / V + qn * cn * cn * s->cma[e] * da_dV;
+            for (int k = 0; k < 6; k++)
+                if (gd[k] >= 0)
+                    B[4 * (size_t)nd + gd[k]] += dNV * fq[k] + dtV * ft[k];
+        }
         for (int x = 0; x < 4 && ng; x++)
             BG[(size_t)x * ng + e] = m->h[e] * dcl[x];
         for (int x = 0; x < 4; x++) {
@@ -939,7 +969,25 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
         output_gradient_G(s);
         memcpy(s->vw.dG_alpha, BG + 3 * (size_t)ng, (size_t)ng * sizeof(double));
     } else {
-        lu_solve(s, B, 4);
+        lu_solve(s, B, 5);
+        /* the solution and its tangent along speed, for a warm start from it */
+        struct pred_slot *ps = &s->pred[s->pred_next];
+        const struct pred_slot *from = s->from;
+        const double *dv = B + 4 * (size_t)nd;
+        s->pred_next = (s->pred_next + 1) % PRED_SLOTS;
+        /* Started from an earlier solution d1 at V1 of the same line: the quadratic through
+         * it that has this solution's value and slope, d + dv h + c h^2 with
+         * c = (d1 - d + dv h1) / h1^2, h1 = V - V1 (element by element: from may be ps) */
+        ps->curved = from != NULL;
+        if (from) {
+            const double h1 = pt->speed_m_s - from->pt.speed_m_s, r = 1.0 / (h1 * h1);
+            for (int i = 0; i < nd; i++)
+                ps->c[i] = (from->d[i] - s->d[i] + dv[i] * h1) * r;
+        }
+        ps->used = 1;
+        ps->pt = *pt;
+        memcpy(ps->d, s->d, (size_t)nd * sizeof(double));
+        memcpy(ps->ddV, dv, (size_t)nd * sizeof(double));
     }
     double dl[4], dM[4];
     for (int x = 0; x < 4; x++) {
@@ -978,7 +1026,29 @@ static int solve_core(saw_aero_solver *s, const saw_aero_point *pt, const double
     s->have_state = 1;
     const double V = pt->speed_m_s;
     s->q_n = 0.5 * w->rho_kg_m3 * V * V * m->cosL * m->cosL;
-    if (d0)
+    const struct pred_slot *ps = NULL;
+    s->from = NULL;
+    if (d0 && !ng && w->method != SAW_METHOD_FIXED_POINT)
+        for (int k = 0; k < PRED_SLOTS && !ps; k++) {
+            const struct pred_slot *q = &s->pred[k];
+            if (q->used && q->pt.tef_deg == pt->tef_deg && q->pt.lef_deg == pt->lef_deg &&
+                q->pt.alpha_deg == pt->alpha_deg && q->pt.p_rad_s == pt->p_rad_s &&
+                q->pt.wg_m_s == pt->wg_m_s && memcmp(q->d, d0, (size_t)nd * sizeof(double)) == 0)
+                ps = q;
+        }
+    if (ps) {
+        /* d0 is a solution of this solver at another speed on the same line: start from
+         * its tangent extrapolation d0 + (V - V0) dd/dV (an Euler predictor), which the
+         * first Newton step would otherwise have to make, at the cost of a factorisation */
+        const double dV = V - ps->pt.speed_m_s;
+        if (ps->curved)
+            for (int i = 0; i < nd; i++)
+                s->d[i] = d0[i] + (ps->ddV[i] + ps->c[i] * dV) * dV;
+        else
+            for (int i = 0; i < nd; i++)
+                s->d[i] = d0[i] + dV * ps->ddV[i];
+        s->from = ps;
+    } else if (d0)
         memcpy(s->d, d0, (size_t)nx * sizeof(double));
     else
         memset(s->d, 0, (size_t)nx * sizeof(double));
