@@ -514,6 +514,17 @@ typedef struct loads_out {
     double lift, M, pitch; /* [N], [N m], [N m] */
 } loads_out;
 
+/* T(g0 + i, g0 + j) -= u[i] b[j] for k0 <= i, j < 6 (a beam's aerodynamic tangent). */
+static inline void tangent_block(double *T, int g0, int k0, const double u[6], const double b[6])
+{
+    for (int j = k0; j < 6; j++) {
+        double *c = T + band(g0 + j, g0 + j) - j; /* c[i] = T(g0 + i, g0 + j) */
+        const double bj = b[j];
+        for (int i = k0; i < 6; i++)
+            c[i] -= u[i] * bj;
+    }
+}
+
 /* Evaluate F(d) (into s->F), the station state, lift/M/pitch and, when tangent != 0, the
  * tangent T = K - dF/dd (into s->T) and the output gradients dlift/dd, dM/dd. */
 static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const double *d, int tangent,
@@ -600,12 +611,21 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
             b[k] = dadwp * dwp[k] + dth;
         }
         const double dN = qn * cn * cla, dt = qn * cn * cn * cma;
+        /* Beam e's dofs are 3 (e - 1) + k (k >= 3 only for the root beam: element_loads),
+         * so its 6 x 6 block sits at a fixed row stride in the band: column j of the block
+         * is contiguous from the diagonal's address minus j. With the root beam apart, the
+         * block's loops have constant bounds and vectorise; every entry receives the same
+         * operations, in the same order, as through band() one entry at a time. */
+        double u[6];
+        for (int i = 0; i < 6; i++)
+            u[i] = dN * fq[i] + dt * ft[i];
+        if (e > 0)
+            tangent_block(s->T, 3 * (e - 1), 0, u, b);
+        else
+            tangent_block(s->T, -3, 3, u, b);
         for (int j = 0; j < 6; j++) {
             if (gd[j] < 0)
                 continue;
-            for (int i = 0; i < 6; i++)
-                if (gd[i] >= 0)
-                    s->T[band(gd[i], gd[j])] -= (dN * fq[i] + dt * ft[i]) * b[j];
             /* d(N cphi)/du_j and d(t cphi)/du_j */
             const double dFz = dN * b[j] * cphi + N * dcphi * dwp[j];
             const double dtc = dt * b[j] * cphi + t * dcphi * dwp[j];

@@ -5,10 +5,56 @@
 #include "saw/band.h"
 
 #include <assert.h>
+#if defined(__SSE2__)
+#include <emmintrin.h> /* SSE2: the x86-64 baseline */
+#endif
 #include <math.h>
 #include <stddef.h>
 
 #define AB(i, j) ab[(size_t)(kv + (i) - (j)) + (size_t)(j) * (size_t)ldab]
+
+/* One column of the factorisation with five multipliers (kl = 5 away from the last
+ * columns, the tangent's case), in SSE2 registers: a = &A(j, j), the band's columns step
+ * by cs = ldab - 1 from row j to row j, p the pivot's offset, nc the columns right of j
+ * that the update reaches. The operations on each element and their order are the generic
+ * loop's (interchange, scaling by the reciprocal of the pivot, then each column's update,
+ * skipped when its row-j entry is zero), so the factors are the same bits; what changes is
+ * that the multipliers stay in registers and each column's five updates are two pairs and
+ * one scalar, with the interchange made in the same pass. */
+#if defined(__SSE2__)
+static inline void factor_column5(double *a, int cs, int p, int nc)
+{
+    if (p) {
+        const double t = a[p];
+        a[p] = a[0];
+        a[0] = t;
+    }
+    const double r = 1.0 / a[0];
+    const __m128d vr = _mm_set1_pd(r);
+    const __m128d l12 = _mm_mul_pd(_mm_loadu_pd(a + 1), vr);
+    const __m128d l34 = _mm_mul_pd(_mm_loadu_pd(a + 3), vr);
+    const double l5 = a[5] * r;
+    _mm_storeu_pd(a + 1, l12);
+    _mm_storeu_pd(a + 3, l34);
+    a[5] = l5;
+    double *c = a;
+    for (int k = 1; k <= nc; k++) {
+        c += cs;
+        double u = c[0];
+        if (p) {
+            u = c[p];
+            c[p] = c[0];
+            c[0] = u;
+        }
+        if (u != 0.0) {
+            const __m128d vu = _mm_set1_pd(u);
+            _mm_storeu_pd(c + 1, _mm_sub_pd(_mm_loadu_pd(c + 1), _mm_mul_pd(l12, vu)));
+            _mm_storeu_pd(c + 3, _mm_sub_pd(_mm_loadu_pd(c + 3), _mm_mul_pd(l34, vu)));
+            c[5] -= l5 * u;
+        }
+    }
+}
+#endif
 
 int saw_band_factor(int n, int kl, int ku, double *ab, int ldab, int *ipiv)
 {
@@ -39,6 +85,12 @@ int saw_band_factor(int n, int kl, int ku, double *ab, int ldab, int *ipiv)
         const int last = j + ku + p < n - 1 ? j + ku + p : n - 1;
         if (last > ju)
             ju = last;
+#if defined(__SSE2__)
+        if (km == 5) {
+            factor_column5(&AB(j, j), ldab - 1, p, ju - j);
+            continue;
+        }
+#endif
         if (p)
             for (int c = j; c <= ju; c++) {
                 double t = AB(j + p, c);
