@@ -112,6 +112,20 @@ int saw_band_factor(int n, int kl, int ku, double *ab, int ldab, int *ipiv)
     return info;
 }
 
+/* x[0..len) -= a[0..len) t, each element on its own (no sums reordered: the same values as
+ * the scalar loop), two at a time where SSE2 is there. */
+static inline void sub_scaled(double *x, const double *a, double t, int len)
+{
+    int k = 0;
+#if defined(__SSE2__)
+    const __m128d vt = _mm_set1_pd(t);
+    for (; k + 2 <= len; k += 2)
+        _mm_storeu_pd(x + k, _mm_sub_pd(_mm_loadu_pd(x + k), _mm_mul_pd(_mm_loadu_pd(a + k), vt)));
+#endif
+    for (; k < len; k++)
+        x[k] -= a[k] * t;
+}
+
 /* The right-hand sides are taken together column by column of the factors: their updates
  * and divisions are independent, so they overlap in the pipeline rather than waiting on
  * one another (the division's latency dominated one right-hand side at a time). The
@@ -168,8 +182,7 @@ void saw_band_solve(int n, int kl, int ku, int nrhs, const double *ab, int ldab,
                 }
                 const double xj = x[j];
                 if (xj != 0.0)
-                    for (int k = 0; k < lm; k++)
-                        x[j + 1 + k] -= m[k] * xj;
+                    sub_scaled(x + j + 1, m, xj, lm);
             }
         }
     }
@@ -207,8 +220,7 @@ void saw_band_solve(int n, int kl, int ku, int nrhs, const double *ab, int ldab,
                 continue;
             x[j] /= d;
             const double t = x[j];
-            for (int i = j - 1; i >= i0; i--)
-                x[i] -= t * AB(i, j);
+            sub_scaled(x + i0, &AB(i0, j), t, j - i0);
         }
     }
 }
