@@ -31,6 +31,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#if defined(__SSE2__)
+#include <emmintrin.h> /* SSE2: the x86-64 baseline */
+#endif
 
 #include "saw/beam.h"
 #include "saw/section.h"
@@ -691,6 +694,32 @@ static double residual(saw_aero_solver *s, const double *d, double *floor_rel)
     const double *Kb = s->m->Kband;
     double fl = 0.0;
     for (int i = 0; i < nd; i++) {
+#if defined(__SSE2__)
+        /* Two interior rows at once: each row's two sums are chains of 11 additions, and
+         * a row at a time they did not overlap enough; the lanes hold rows i and i + 1, with
+         * each row's terms in the scalar loop's order (the same bits). K(i + 1, j + 1) lies
+         * BAND_LD past K(i, j) in band storage. */
+        if (i >= BAND_KL && i + 1 + BAND_KU < nd) {
+            const __m128d sign = _mm_set1_pd(-0.0);
+            const __m128d f = _mm_loadu_pd(s->F + i);
+            __m128d r = _mm_xor_pd(f, sign), a = _mm_andnot_pd(sign, f);
+            const double *k0 = Kb + band(i, i - BAND_KL);
+            const double *dj = d + i - BAND_KL;
+            for (int t = 0; t <= BAND_KL + BAND_KU; t++) {
+                const double *kt = k0 + t * (BAND_LD - 1);
+                const __m128d kd =
+                    _mm_mul_pd(_mm_loadh_pd(_mm_load_sd(kt), kt + BAND_LD), _mm_loadu_pd(dj + t));
+                r = _mm_add_pd(r, kd);
+                a = _mm_add_pd(a, _mm_andnot_pd(sign, kd));
+            }
+            _mm_storeu_pd(s->R + i, r);
+            const double a0 = _mm_cvtsd_f64(a), a1 = _mm_cvtsd_f64(_mm_unpackhi_pd(a, a));
+            fl += a0 * a0;
+            fl += a1 * a1;
+            i++;
+            continue;
+        }
+#endif
         double r = -s->F[i], a = fabs(s->F[i]);
         const int j0 = i - BAND_KL > 0 ? i - BAND_KL : 0,
                   j1 = i + BAND_KU < nd ? i + BAND_KU : nd - 1;

@@ -174,6 +174,45 @@ int main(void)
     saw_aero_solver_get_timing(s, &tm);
     const double tot = tm.section_s + tm.assembly_s + tm.factor_s;
 
+    /* Along speed lines as the sweep walks them: each line cold at 20 m/s, then every 2 m/s
+     * to 100 warm-started from the previous speed's state (which the solver extrapolates
+     * along speed: saw/aero.h); median CPU time of the warm solves, best of 3. */
+    enum { LV = 41, LN = 9 * 5 };
+    static double tline[LN * (LV - 1)];
+    double best_line = INFINITY;
+    long line_it = 0, line_n = 0;
+    {
+        const int nd = saw_aero_model_ndof(m);
+        double *prev = malloc((size_t)nd * sizeof *prev);
+        if (!prev)
+            return 1;
+        for (int pass = 0; pass < 3; pass++) {
+            int nt = 0;
+            line_it = line_n = 0;
+            for (int l = 0; l < LN; l++)
+                for (int iv = 0; iv < LV; iv++) {
+                    saw_aero_point pt = {tp[l % 9],       lp[l % 9], -4.0 + 3.5 * (l / 9),
+                                         20.0 + 2.0 * iv, 0.0,       0.0};
+                    saw_aero_result r;
+                    double a = bench_thread_cpu();
+                    if (saw_aero_solve(s, &pt, iv ? prev : NULL, &r, &err)) {
+                        fprintf(stderr, "bench_aero: %s\n", err.msg);
+                        return 1;
+                    }
+                    const double t = bench_thread_cpu() - a;
+                    memcpy(prev, saw_aero_solver_state(s), (size_t)nd * sizeof *prev);
+                    if (iv) {
+                        tline[nt++] = t;
+                        line_it += r.iterations;
+                        line_n++;
+                    }
+                }
+            qsort(tline, (size_t)nt, sizeof *tline, cmp);
+            best_line = fmin(best_line, tline[nt / 2]);
+        }
+        free(prev);
+    }
+
     /* The band LU alone, on a tangent-shaped band (45 dofs, 5 + 5 diagonals, diagonally
      * dominant as the stiffness makes the tangent: no interchanges), best of 20 x 2000. */
     enum { BN = 45, BKL = 5, BKU = 5, BLD = 2 * BKL + BKU + 1 };
@@ -250,6 +289,9 @@ int main(void)
     printf("  Newton solve, warm start: median %7.1f us wall, %7.1f us CPU (best of 3)  (target <= "
            "8 us)\n",
            1e6 * best_warm, 1e6 * best_cwarm);
+    printf("  Newton solve along speed lines (sweep order, warm from the previous speed): median "
+           "%7.1f us CPU (best of 3), %.2f iterations mean\n",
+           1e6 * best_line, line_n ? (double)line_it / line_n : 0.0);
     printf("  cost split (timed pass, all %ld load evaluations, %ld LU): sections %.0f%%, assembly "
            "%.0f%%, "
            "LU+solves %.0f%%\n",
