@@ -1087,8 +1087,21 @@ static int solve_core(saw_aero_solver *s, const saw_aero_point *pt, const double
         }
     if (ps) {
         /* d0 is a solution of this solver at another speed on the same line: start from
-         * its tangent extrapolation d0 + (V - V0) dd/dV (an Euler predictor), which the
-         * first Newton step would otherwise have to make, at the cost of a factorisation */
+         * its extrapolation d0 + (V - V0) dd/dV (+ c (V - V0)^2), which the first Newton
+         * step would otherwise have to make, at the cost of a factorisation. It is trusted
+         * only as a small correction, where the solution moves by at most half its size:
+         * over longer steps, and near static divergence where dd/dV grows without bound, it
+         * could carry Newton to another branch of solutions than the one d0 leads to. */
+        const double dV = V - ps->pt.speed_m_s, c = ps->curved ? dV : 0.0;
+        double dmax = 0.0, smax = 0.0;
+        for (int i = 0; i < nd; i++) {
+            dmax = fmax(dmax, fabs(d0[i]));
+            smax = fmax(smax, fabs((ps->ddV[i] + ps->c[i] * c) * dV));
+        }
+        if (!(smax <= 0.5 * dmax))
+            ps = NULL;
+    }
+    if (ps) {
         const double dV = V - ps->pt.speed_m_s;
         if (ps->curved)
             for (int i = 0; i < nd; i++)
