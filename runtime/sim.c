@@ -447,7 +447,7 @@ static void curve_at(const saw_sim *s, double V, double *alpha, double *bte, dou
         u = 0;
     if (u > s->n_curve - 1)
         u = s->n_curve - 1;
-    int i = (int)floor(u);
+    int i = (int)u; /* u >= 0 here: the truncation is floor */
     if (i > s->n_curve - 2)
         i = s->n_curve - 2;
     double f = u - i;
@@ -718,6 +718,8 @@ typedef struct hold {
     double ctrl_scale, damp_scale; /* dispersion scales of control moment and damping */
     saw_sim_wing_in base_in[2];    /* per-step aero: linearization point */
     saw_sim_wing_out base[2];
+    /* allocate: the terms of allocate2 that depend on bte, ble alone (allocate_setup) */
+    double a_B0w, a_B1w, a_S, a_S0, a_S1;
 } hold;
 
 /* Outputs of one derivative evaluation. */
@@ -727,7 +729,6 @@ typedef struct aux {
     double L_Nm;
     double bte_w, ble_w; /* per-wing sums 2 dM/dd / Ixx at this state */
     int sat;
-    int aflags;
 } aux;
 
 /* The part of tinput that depends on t alone (the speed schedule, its trim curve and the
@@ -743,59 +744,91 @@ static void time_base(const saw_sim *s, double t, tinput *ti)
 /* The part that depends on the gusts held over the step. */
 static void time_gust(const saw_sim *s, const hold *h, tinput *ti)
 {
-    ti->Vair = ti->Vs - h->ug;
-    if (ti->Vair < 1.0)
-        ti->Vair = 1.0;
-    ti->alpha = ti->alpha_trim - h->wg / ti->Vair;
+    if (s->has_turb) {
+        ti->Vair = ti->Vs - h->ug;
+        if (ti->Vair < 1.0)
+            ti->Vair = 1.0;
+        ti->alpha = ti->alpha_trim - h->wg / ti->Vair;
+    } else { /* zero gusts: V - 0 is V and a - 0/V is a, bit for bit (V >= 1 > 0) */
+        ti->Vair = ti->Vs < 1.0 ? 1.0 : ti->Vs;
+        ti->alpha = ti->alpha_trim;
+    }
     ti->q = 0.5 * s->rho_kg_m3 * ti->Vair * ti->Vair;
     double k = s->sc->schedule_k;
     ti->sched = k == 0 ? 1.0 : k == 1 ? ti->q / s->q_ref_Pa : pow(ti->q / s->q_ref_Pa, k);
 }
 
-static double clampd(double x, double lo, double hi)
+static inline double clampd(double x, double lo, double hi)
 {
     return x < lo ? lo : x > hi ? hi : x;
 }
 
-/* Least-norm split of v over TE (0) and LE (1) with limits A; returns achieved v. */
-static double allocate2(double v, const double B[2], const double w[2], const double A[2],
-                        double d[2])
+/* libm's fmax and fmin, inline (the calls cost more than the comparisons): the other operand
+ * when one is NaN, else x > y ? x : y (x < y ? x : y), the x86 libm's maxsd (minsd) result,
+ * equal zeros included -- the selections of the batches' vector code (sim_lanes.h). */
+static inline double fmax_libm(double x, double y)
 {
-    int fixed[2] = {0, 0};
-    d[0] = d[1] = 0;
-    for (int pass = 0; pass < 2; pass++) {
-        double rem = v, S = 0;
-        for (int i = 0; i < 2; i++) {
-            if (fixed[i])
-                rem -= B[i] * d[i];
-            else
-                S += B[i] * B[i] / w[i];
-        }
-        if (!(S > 0))
-            break;
-        int worst = -1;
-        double wr = 1;
-        for (int i = 0; i < 2; i++)
-            if (!fixed[i]) {
-                d[i] = B[i] / w[i] * rem / S;
-                double r = fabs(d[i]) / A[i];
-                if (r > wr)
-                    wr = r, worst = i;
+    return y != y ? x : x != x ? y : x > y ? x : y;
+}
+
+static inline double fmin_libm(double x, double y)
+{
+    return y != y ? x : x != x ? y : x < y ? x : y;
+}
+
+/* The terms of allocate2 that depend on the effectiveness B = (bte, ble) alone, which is
+ * held over a step: computed once per step instead of at every stage, the same operations
+ * (S of the first pass one term at a time from 0, S of the second the remaining term). */
+static void allocate_setup(const saw_scenario *sc, hold *h)
+{
+    const double t0 = h->bte * h->bte / sc->w_te, t1 = h->ble * h->ble / sc->w_le;
+    h->a_B0w = h->bte / sc->w_te;
+    h->a_B1w = h->ble / sc->w_le;
+    h->a_S0 = 0.0 + t0;
+    h->a_S1 = 0.0 + t1;
+    h->a_S = h->a_S0 + t1;
+}
+
+/* Least-norm split of v over TE (0) and LE (1) with the held effectiveness (bte, ble),
+ * weights w and limits A0, A1 > 0: minimise w0 d0^2 + w1 d1^2 subject to bte d0 + ble d1 = v;
+ * a surface past its limit (the one furthest past, |d|/A) is fixed there and the other one
+ * takes the rest, within its own limit. Returns the achieved v. A ratio |d|/A > 1 is tested
+ * as |d| > A: for positive A the two agree exactly (|d| > A means |d| >= A (1 + 2^-52), whose
+ * quotient rounds above 1), so the quotients are formed only to rank two surfaces that are
+ * both past their limits. */
+static inline __attribute__((always_inline)) double allocate2(const hold *h, double v, double A0,
+                                                              double A1, double *d0p, double *d1p)
+{
+    double d0 = 0, d1 = 0;
+    if (h->a_S > 0) {
+        d0 = h->a_B0w * v / h->a_S;
+        d1 = h->a_B1w * v / h->a_S;
+        const int past0 = fabs(d0) > A0, past1 = fabs(d1) > A1;
+        if (past1 && (!past0 || fabs(d1) / A1 > fabs(d0) / A0)) {
+            d1 = d1 > 0 ? A1 : -A1; /* LE fixed: TE takes the rest */
+            if (h->a_S0 > 0) {
+                d0 = h->a_B0w * (v - h->ble * d1) / h->a_S0;
+                if (fabs(d0) > A0)
+                    d0 = d0 > 0 ? A0 : -A0;
             }
-        if (worst < 0)
-            break;
-        d[worst] = d[worst] > 0 ? A[worst] : -A[worst];
-        fixed[worst] = 1;
+        } else if (past0) {
+            d0 = d0 > 0 ? A0 : -A0; /* TE fixed: LE takes the rest */
+            if (h->a_S1 > 0) {
+                d1 = h->a_B1w * (v - h->bte * d0) / h->a_S1;
+                if (fabs(d1) > A1)
+                    d1 = d1 > 0 ? A1 : -A1;
+            }
+        }
     }
-    for (int i = 0; i < 2; i++)
-        d[i] = clampd(d[i], -A[i], A[i]);
-    return B[0] * d[0] + B[1] * d[1];
+    *d0p = d0 = clampd(d0, -A0, A0);
+    *d1p = d1 = clampd(d1, -A1, A1);
+    return h->bte * d0 + h->ble * d1;
 }
 
 /* The PID law, derivative filtered: xf' = (y - xf)/tau_d, dy/dt ~ (y - xf)/tau_d. Returns
  * the demanded moment per inertia v; *ydot: the filter state's rate. */
-static inline double pid_demand(const saw_scenario *sc, const hold *h, const double *x, double p,
-                                double e, double *ydot)
+static inline __attribute__((always_inline)) double
+pid_demand(const saw_scenario *sc, const hold *h, const double *x, double p, double e, double *ydot)
 {
     double y = sc->deriv_on == SAW_DERIV_ERROR ? e : p;
     *ydot = (y - x[X_F]) * h->inv_tau_d;
@@ -804,8 +837,8 @@ static inline double pid_demand(const saw_scenario *sc, const hold *h, const dou
 }
 
 /* The strategy: v -> antisymmetric deflections *dte, *dle; returns the achieved v. */
-static inline double split_demand(const saw_sim *s, const hold *h, const tinput *ti, double v,
-                                  double *dte, double *dle)
+static inline __attribute__((always_inline)) double
+split_demand(const saw_sim *s, const hold *h, const tinput *ti, double v, double *dte, double *dle)
 {
     const saw_scenario *sc = s->sc;
     double vach = 0;
@@ -824,27 +857,22 @@ static inline double split_demand(const saw_sim *s, const hold *h, const tinput 
         break;
     }
     case SAW_STRAT_TE_REVERSAL: {
-        double mag = fmax(fabs(ti->bte_c), sc->eff_floor * fabs(s->bte_ref));
+        double mag = fmax_libm(fabs(ti->bte_c), sc->eff_floor * fabs(s->bte_ref));
         double B = ti->bte_c >= 0 ? mag : -mag;
         *dte = clampd(v / B, -s->A_te, s->A_te);
         vach = B * *dte;
         break;
     }
-    default: {
-        double B[2] = {h->bte, h->ble}, w[2] = {sc->w_te, sc->w_le}, A[2] = {s->A_te, s->A_le};
-        double d[2];
-        vach = allocate2(v, B, w, A, d);
-        *dte = d[0];
-        *dle = d[1];
+    default:
+        vach = allocate2(h, v, s->A_te, s->A_le, dte, dle);
         break;
-    }
     }
     return vach;
 }
 
 /* Anti-windup of the integral (output units): I' = Ki e (+ (v_ach - v)/Tt). */
-static inline double integral_rate(const saw_scenario *sc, const hold *h, double e, double v,
-                                   double vach)
+static inline __attribute__((always_inline)) double
+integral_rate(const saw_scenario *sc, const hold *h, double e, double v, double vach)
 {
     double Idot = sc->ki_per_s2 * e;
     if (sc->ki_per_s2 == 0) /* no integral action: nothing to wind up or unwind */
@@ -857,29 +885,37 @@ static inline double integral_rate(const saw_scenario *sc, const hold *h, double
 }
 
 /* Actuators: command per surface (left +d, right -d), lag + rate limit. */
-static inline void actuators(const saw_scenario *sc, const hold *h, const double *x, double dte,
-                             double dle, double *dx, aux *ax)
+static inline __attribute__((always_inline)) void actuators(const saw_scenario *sc, const hold *h,
+                                                            const double *x, double dte, double dle,
+                                                            double *dx, aux *ax)
 {
     ax->cmd[0] = clampd(dte, sc->te_min_rad, sc->te_max_rad);
     ax->cmd[1] = clampd(-dte, sc->te_min_rad, sc->te_max_rad);
     ax->cmd[2] = clampd(dle, sc->le_min_rad, sc->le_max_rad);
     ax->cmd[3] = clampd(-dle, sc->le_min_rad, sc->le_max_rad);
-    for (int i = 0; i < 4; i++) {
-        if (h->tau > 0) {
+    if (h->tau > 0) {
+        const double rmax = sc->act_rate_rad_s, inv_tau = h->inv_tau;
+#pragma GCC unroll 4
+        for (int i = 0; i < 4; i++) {
             ax->defl[i] = x[X_TEL + i];
-            double rate = (ax->cmd[i] - ax->defl[i]) * h->inv_tau;
-            dx[X_TEL + i] = clampd(rate, -sc->act_rate_rad_s, sc->act_rate_rad_s);
-        } else {
+            double rate = (ax->cmd[i] - ax->defl[i]) * inv_tau;
+            dx[X_TEL + i] = clampd(rate, -rmax, rmax);
+        }
+    } else {
+#pragma GCC unroll 4
+        for (int i = 0; i < 4; i++) {
             ax->defl[i] = ax->cmd[i];
             dx[X_TEL + i] = 0;
         }
     }
 }
 
-/* Aerodynamics of each wing: the right wing sees p - p_g, the left its mirror; per step,
- * the step's linearization, else the provider. Sets ax's roll moment and effectiveness. */
-static inline int wing_moments(saw_sim *s, const hold *h, const tinput *ti, double p, aux *ax,
-                               saw_error *err)
+/* Aerodynamics of each wing: the right wing sees p - p_g, the left its mirror; per step
+ * (per_step, a constant where it is inlined), the step's linearization, else the provider.
+ * Sets ax's roll moment and effectiveness. */
+static inline __attribute__((always_inline)) int wing_moments(saw_sim *s, const hold *h,
+                                                              const tinput *ti, double p, aux *ax,
+                                                              saw_error *err, const int per_step)
 {
     double pr = p - h->pg;
     saw_sim_wing_in in[2] = {
@@ -887,15 +923,14 @@ static inline int wing_moments(saw_sim *s, const hold *h, const tinput *ti, doub
         {ax->defl[1], ax->defl[3], ti->alpha, ti->Vair, pr},
     };
     saw_sim_wing_out o[2];
-    ax->aflags = 0;
+#pragma GCC unroll 2
     for (int w = 0; w < 2; w++) {
-        if (s->per_step) {
+        if (per_step) {
             const saw_sim_wing_out *b = &h->base[w];
             const saw_sim_wing_in *bi = &h->base_in[w];
             o[w].dM_dtef = b->dM_dtef;
             o[w].dM_dlef = b->dM_dlef;
             o[w].dM_dp = b->dM_dp;
-            o[w].flags = b->flags;
             o[w].M_Nm = b->M_Nm + b->dM_dtef * (in[w].tef_rad - bi->tef_rad) +
                         b->dM_dlef * (in[w].lef_rad - bi->lef_rad) +
                         b->dM_dp * (in[w].p_w_rad_s - bi->p_w_rad_s) +
@@ -905,9 +940,9 @@ static inline int wing_moments(saw_sim *s, const hold *h, const tinput *ti, doub
             if (rc)
                 return rc;
         }
-        ax->aflags |= o[w].flags;
     }
     double Mw[2];
+#pragma GCC unroll 2
     for (int w = 0; w < 2; w++) {
         double damp = o[w].dM_dp * in[w].p_w_rad_s;
         Mw[w] = h->ctrl_scale * (o[w].M_Nm - damp) + h->damp_scale * damp;
@@ -919,9 +954,11 @@ static inline int wing_moments(saw_sim *s, const hold *h, const tinput *ti, doub
 }
 
 /* The state derivative dx at (t, x): control law, actuators, wing moments, then the roll
- * (and lateral) dynamics. */
-static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, double *dx, aux *ax,
-                 saw_error *err)
+ * (and lateral) dynamics. Inlined where it is called, with per_step a constant there, so
+ * that what a caller does not read of ax is not computed. */
+static inline __attribute__((always_inline)) int deriv(saw_sim *s, const hold *h, const tinput *ti,
+                                                       const double *x, double *dx, aux *ax,
+                                                       saw_error *err, const int per_step)
 {
     const saw_scenario *sc = s->sc;
     double p = x[X_P];
@@ -933,7 +970,7 @@ static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, d
     dx[X_I] = integral_rate(sc, h, e, v, vach);
     dx[X_F] = ydot;
     actuators(sc, h, x, dte, dle, dx, ax);
-    int rc = wing_moments(s, h, ti, p, ax, err);
+    int rc = wing_moments(s, h, ti, p, ax, err, per_step);
     if (rc)
         return rc;
 
@@ -954,11 +991,39 @@ static int deriv(saw_sim *s, const hold *h, const tinput *ti, const double *x, d
     return SAW_OK;
 }
 
+/* The table's queries of both wings at the surfaces defl[4] and the wing inputs in (one
+ * pair call), into the step's linearization: table_eval's outputs of each wing. */
+static int base_table(saw_sim *s, hold *h, const saw_sim_wing_in in[2], saw_error *err)
+{
+    const double a = in[0].alpha_rad / DEG; /* the same for both wings */
+    const double x[2][SAW_TABLE_NAXES] = {
+        {in[0].tef_rad / DEG, in[0].lef_rad / DEG, a, in[0].speed_m_s},
+        {in[1].tef_rad / DEG, in[1].lef_rad / DEG, a, in[1].speed_m_s}};
+    double y[2][SAW_TABLE_NOUT];
+    int rc[2];
+    int st = table_pair(s, x, y, rc, err);
+    if (st)
+        return st;
+    for (int w = 0; w < 2; w++) {
+        saw_sim_wing_out *o = &h->base[w];
+        o->lift_N = y[w][SAW_T_LIFT];
+        o->dM_dp = y[w][SAW_T_DM_DP];
+        o->M_Nm = y[w][SAW_T_M] + y[w][SAW_T_DM_DP] * in[w].p_w_rad_s;
+        o->dM_dtef = y[w][SAW_T_DM_DTEF];
+        o->dM_dlef = y[w][SAW_T_DM_DLEF];
+        o->dM_dalpha = y[w][SAW_T_DM_DALPHA];
+        o->dlift_dalpha = y[w][SAW_T_DLIFT_DALPHA];
+        o->flags = (rc[w] & 0xf) ? SAW_SIM_AERO_CLAMPED : 0;
+        h->base_in[w] = in[w];
+    }
+    return SAW_OK;
+}
+
 /* Per-step aero linearization at the step's start state (commands from hold's B). */
 static int base_eval(saw_sim *s, hold *h, const tinput *ti, const double *x, saw_error *err)
 {
     /* the surfaces at t_n: the actuator states, or for ideal actuators the commands, which
-     * need the control law: a derivative evaluation on a zero base gives exactly those */
+     * need the control law (the derivative's; its moments are not read) */
     double defl[4];
     if (h->tau > 0) {
         for (int i = 0; i < 4; i++)
@@ -966,12 +1031,9 @@ static int base_eval(saw_sim *s, hold *h, const tinput *ti, const double *x, saw
     } else {
         double dx[NX];
         aux ax;
-        int per = s->per_step;
         memset(h->base, 0, sizeof h->base);
         memset(h->base_in, 0, sizeof h->base_in);
-        s->per_step = 1;
-        deriv(s, h, ti, x, dx, &ax, err);
-        s->per_step = per;
+        deriv(s, h, ti, x, dx, &ax, err, 1);
         memcpy(defl, ax.defl, sizeof defl);
     }
     double pr = x[X_P] - h->pg;
@@ -979,6 +1041,8 @@ static int base_eval(saw_sim *s, hold *h, const tinput *ti, const double *x, saw
         {defl[0], defl[2], ti->alpha, ti->Vair, -pr},
         {defl[1], defl[3], ti->alpha, ti->Vair, pr},
     };
+    if (s->aero.eval == table_eval && s->aero.ctx == &s->tab)
+        return base_table(s, h, in, err);
     for (int w = 0; w < 2; w++) {
         int rc = s->aero.eval(s->aero.ctx, w, &in[w], &h->base[w], err);
         if (rc)
@@ -1083,10 +1147,10 @@ static inline void sample_metrics(const saw_sim *s, saw_sim_metrics *m, wstate *
         m->max_err_deg_s = edeg;
     if (fabs(x[X_P]) / DEG > m->max_p_deg_s)
         m->max_p_deg_s = fabs(x[X_P]) / DEG;
-    m->v_peak_m_s = fmax(m->v_peak_m_s, t0->Vair);
+    m->v_peak_m_s = fmax_libm(m->v_peak_m_s, t0->Vair);
     for (int i = 0; i < 2; i++) {
-        m->max_tef_deg = fmax(m->max_tef_deg, fabs(ax->defl[i]) / DEG);
-        m->max_lef_deg = fmax(m->max_lef_deg, fabs(ax->defl[2 + i]) / DEG);
+        m->max_tef_deg = fmax_libm(m->max_tef_deg, fabs(ax->defl[i]) / DEG);
+        m->max_lef_deg = fmax_libm(m->max_lef_deg, fabs(ax->defl[2 + i]) / DEG);
     }
     if (ax->sat && !last)
         m->saturated_s += dt;
@@ -1102,13 +1166,13 @@ static inline void sample_metrics(const saw_sim *s, saw_sim_metrics *m, wstate *
             ws->last_out = t;
         ws->last_t = t;
         ws->nsamp++;
-        w->v_min_m_s = fmin(w->v_min_m_s, t0->Vair);
-        w->v_max_m_s = fmax(w->v_max_m_s, t0->Vair);
+        w->v_min_m_s = fmin_libm(w->v_min_m_s, t0->Vair);
+        w->v_max_m_s = fmax_libm(w->v_max_m_s, t0->Vair);
         if (!isnan(s->v_rev))
-            w->rev_margin = fmin(w->rev_margin, fabs(t0->Vs - s->v_rev) / s->v_rev);
+            w->rev_margin = fmin_libm(w->rev_margin, fabs(t0->Vs - s->v_rev) / s->v_rev);
         if (t >= w->t0_s + sc->req_settle_s) {
-            w->max_err_after_deg_s = fmax(w->max_err_after_deg_s, edeg);
-            m->max_err_settled_deg_s = fmax(m->max_err_settled_deg_s, edeg);
+            w->max_err_after_deg_s = fmax_libm(w->max_err_after_deg_s, edeg);
+            m->max_err_settled_deg_s = fmax_libm(m->max_err_settled_deg_s, edeg);
         }
     }
 }
@@ -1144,25 +1208,31 @@ static inline void record_row(saw_sim_trace *trace, double t, const tinput *t0, 
 }
 
 /* RK4 step t_n -> t_n + dt from x with k1 = f(t_n, x); th, t1: the mid and end inputs. */
-static inline int rk4_step(saw_sim *s, const hold *h, const tinput *th, const tinput *t1, double dt,
-                           double *x, const double *k1, saw_error *err)
+static inline __attribute__((always_inline)) int rk4_step(saw_sim *s, const hold *h,
+                                                          const tinput *th, const tinput *t1,
+                                                          double dt, double *x, const double *k1,
+                                                          saw_error *err, const int per_step)
 {
     const saw_scenario *sc = s->sc;
     double xt[NX], k2[NX], k3[NX], k4[NX];
     aux axs;
     int rc;
+#pragma GCC unroll 10
     for (int i = 0; i < NX; i++)
         xt[i] = x[i] + 0.5 * dt * k1[i];
-    if ((rc = deriv(s, h, th, xt, k2, &axs, err)))
+    if ((rc = deriv(s, h, th, xt, k2, &axs, err, per_step)))
         return rc;
+#pragma GCC unroll 10
     for (int i = 0; i < NX; i++)
         xt[i] = x[i] + 0.5 * dt * k2[i];
-    if ((rc = deriv(s, h, th, xt, k3, &axs, err)))
+    if ((rc = deriv(s, h, th, xt, k3, &axs, err, per_step)))
         return rc;
+#pragma GCC unroll 10
     for (int i = 0; i < NX; i++)
         xt[i] = x[i] + dt * k3[i];
-    if ((rc = deriv(s, h, t1, xt, k4, &axs, err)))
+    if ((rc = deriv(s, h, t1, xt, k4, &axs, err, per_step)))
         return rc;
+#pragma GCC unroll 10
     for (int i = 0; i < NX; i++)
         x[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
     /* position limits are hard stops: RK4 must not carry a surface past them */
@@ -1201,6 +1271,76 @@ static int finish_metrics(saw_sim *s, saw_sim_metrics *m, wstate *ws, double dt,
     return rc;
 }
 
+/* The steps of saw_sim_run (per_step: s->per_step, a constant in each instance). Returns
+ * the status; the state the metrics need is left in *h, *ws, *sum_e2. */
+static inline __attribute__((always_inline)) int run_steps(saw_sim *s, hold *h,
+                                                           saw_sim_trace *trace, saw_sim_metrics *m,
+                                                           wstate *ws, double *sum_e2,
+                                                           saw_error *err, const int per_step)
+{
+    const saw_scenario *sc = s->sc;
+    const int alloc = s->strategy == SAW_STRAT_ALLOCATE;
+    double x[NX] = {0}, k1[NX];
+    const double dt = sc->dt_s;
+    const long N = (long)llround(sc->duration_s / dt);
+    tinput t0, th, t1;
+    aux ax;
+    int rc = SAW_OK;
+    if (alloc)
+        allocate_setup(sc, h);
+    for (long n = 0; n <= N; n++) {
+        double t = n * dt;
+        double gust[3] = {0, 0, 0};
+        if (s->has_turb && n < N)
+            saw_turb_step(&s->turb, saw_scenario_speed(sc, t), gust);
+        else if (s->has_turb)
+            saw_turb_sample(&s->turb, gust);
+        h->ug = gust[SAW_TURB_U];
+        h->wg = gust[SAW_TURB_W];
+        h->pg = gust[SAW_TURB_P];
+        if (n == 0)
+            time_base(s, t, &t0);
+        else
+            t0 = t1; /* the previous step's end; its gust part is redone below */
+        time_gust(s, h, &t0);
+        if (per_step && (rc = base_eval(s, h, &t0, x, err)))
+            break;
+        if ((rc = deriv(s, h, &t0, x, k1, &ax, err, per_step)))
+            break;
+
+        /* ---- sample at t_n: metrics and trace ---- */
+        sample_metrics(s, m, ws, &t0, x, &ax, t, n == N, dt, sum_e2);
+        if (trace && n % sc->record_every == 0)
+            record_row(trace, t, &t0, x, &ax, h);
+        m->t_end_s = t;
+        if (!isfinite(x[X_P]) || fabs(x[X_P]) > 10.0) {
+            m->diverged = 1;
+            break;
+        }
+        if (n == N)
+            break;
+        if (s->stop && (n & 1023) == 0 && *s->stop) {
+            rc = saw_error_set(err, SAW_E_INTR, "interrupted at t = %.3f s", t);
+            break;
+        }
+
+        /* ---- RK4 step t_n -> t_n + dt ---- */
+        time_base(s, t + 0.5 * dt, &th);
+        time_gust(s, h, &th);
+        time_base(s, (n + 1) * dt, &t1);
+        time_gust(s, h, &t1);
+        if ((rc = rk4_step(s, h, &th, &t1, dt, x, k1, err, per_step)))
+            break;
+        /* effectiveness for the next step: the tables at this step's start state */
+        h->bte = ax.bte_w;
+        h->ble = ax.ble_w;
+        if (alloc)
+            allocate_setup(sc, h);
+        m->steps++;
+    }
+    return rc;
+}
+
 int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersion *disp,
                 saw_sim_trace *trace, saw_sim_metrics *m, saw_error *err)
 {
@@ -1224,62 +1364,13 @@ int saw_sim_run(saw_sim *s, uint64_t seed, uint64_t run, const saw_sim_dispersio
         return rc;
     hold h;
     init_hold(s, disp, &h);
-    double x[NX] = {0}, k1[NX];
-    const double dt = sc->dt_s;
-    const long N = (long)llround(sc->duration_s / dt);
     double sum_e2 = 0;
     wstate ws = {-1, -INFINITY, 0, 0};
-    tinput t0, th, t1;
-    aux ax;
-    for (long n = 0; n <= N; n++) {
-        double t = n * dt;
-        double gust[3] = {0, 0, 0};
-        if (s->has_turb && n < N)
-            saw_turb_step(&s->turb, saw_scenario_speed(sc, t), gust);
-        else if (s->has_turb)
-            saw_turb_sample(&s->turb, gust);
-        h.ug = gust[SAW_TURB_U];
-        h.wg = gust[SAW_TURB_W];
-        h.pg = gust[SAW_TURB_P];
-        if (n == 0)
-            time_base(s, t, &t0);
-        else
-            t0 = t1; /* the previous step's end; its gust part is redone below */
-        time_gust(s, &h, &t0);
-        if (s->per_step && (rc = base_eval(s, &h, &t0, x, err)))
-            break;
-        if ((rc = deriv(s, &h, &t0, x, k1, &ax, err)))
-            break;
-
-        /* ---- sample at t_n: metrics and trace ---- */
-        sample_metrics(s, m, &ws, &t0, x, &ax, t, n == N, dt, &sum_e2);
-        if (trace && n % sc->record_every == 0)
-            record_row(trace, t, &t0, x, &ax, &h);
-        m->t_end_s = t;
-        if (!isfinite(x[X_P]) || fabs(x[X_P]) > 10.0) {
-            m->diverged = 1;
-            break;
-        }
-        if (n == N)
-            break;
-        if (s->stop && (n & 1023) == 0 && *s->stop) {
-            rc = saw_error_set(err, SAW_E_INTR, "interrupted at t = %.3f s", t);
-            break;
-        }
-
-        /* ---- RK4 step t_n -> t_n + dt ---- */
-        time_base(s, t + 0.5 * dt, &th);
-        time_gust(s, &h, &th);
-        time_base(s, (n + 1) * dt, &t1);
-        time_gust(s, &h, &t1);
-        if ((rc = rk4_step(s, &h, &th, &t1, dt, x, k1, err)))
-            break;
-        /* effectiveness for the next step: the tables at this step's start state */
-        h.bte = ax.bte_w;
-        h.ble = ax.ble_w;
-        m->steps++;
-    }
-    return finish_metrics(s, m, &ws, dt, sum_e2, rc, err);
+    if (s->per_step)
+        rc = run_steps(s, &h, trace, m, &ws, &sum_e2, err, 1);
+    else
+        rc = run_steps(s, &h, trace, m, &ws, &sum_e2, err, 0);
+    return finish_metrics(s, m, &ws, sc->dt_s, sum_e2, rc, err);
 }
 
 /* ---- batches: several runs in lockstep --------------------------------------------------
@@ -1494,7 +1585,6 @@ static void lane_view(const batch *b, int k, const tinput *ti, const vtin *tv, c
     a->bte_w = ax->bte_w[k];
     a->ble_w = ax->ble_w[k];
     a->sat = ax->sat[k] != 0;
-    a->aflags = 0;
     *h = b->h[k];
     h->ug = b->vh.ug[k];
     h->wg = b->vh.wg[k];
