@@ -810,6 +810,8 @@ static inline __attribute__((always_inline)) double allocate2(const hold *h, dou
                 d0 = h->a_B0w * (v - h->ble * d1) / h->a_S0;
                 if (fabs(d0) > A0)
                     d0 = d0 > 0 ? A0 : -A0;
+            } else {
+                d0 = clampd(d0, -A0, A0);
             }
         } else if (past0) {
             d0 = d0 > 0 ? A0 : -A0; /* TE fixed: LE takes the rest */
@@ -817,11 +819,14 @@ static inline __attribute__((always_inline)) double allocate2(const hold *h, dou
                 d1 = h->a_B1w * (v - h->bte * d0) / h->a_S1;
                 if (fabs(d1) > A1)
                     d1 = d1 > 0 ? A1 : -A1;
+            } else {
+                d1 = clampd(d1, -A1, A1);
             }
         }
     }
-    *d0p = d0 = clampd(d0, -A0, A0);
-    *d1p = d1 = clampd(d1, -A1, A1);
+    /* each d is within its limits now (or NaN), where a final clamp to them is the identity */
+    *d0p = d0;
+    *d1p = d1;
     return h->bte * d0 + h->ble * d1;
 }
 
@@ -889,10 +894,13 @@ static inline __attribute__((always_inline)) void actuators(const saw_scenario *
                                                             const double *x, double dte, double dle,
                                                             double *dx, aux *ax)
 {
-    ax->cmd[0] = clampd(dte, sc->te_min_rad, sc->te_max_rad);
-    ax->cmd[1] = clampd(-dte, sc->te_min_rad, sc->te_max_rad);
-    ax->cmd[2] = clampd(dle, sc->le_min_rad, sc->le_max_rad);
-    ax->cmd[3] = clampd(-dle, sc->le_min_rad, sc->le_max_rad);
+    /* the position limits: split_demand keeps dte within +-A_te, A_te = min(te_max, -te_min),
+     * and dle within +-A_le, so each command is within its surface's [min, max] already and
+     * the clamp to it would return it unchanged */
+    ax->cmd[0] = dte;
+    ax->cmd[1] = -dte;
+    ax->cmd[2] = dle;
+    ax->cmd[3] = -dle;
     if (h->tau > 0) {
         const double rmax = sc->act_rate_rad_s, inv_tau = h->inv_tau;
 #pragma GCC unroll 4
@@ -1134,8 +1142,15 @@ static void init_hold(const saw_sim *s, const saw_sim_dispersion *disp, hold *h)
     curve_at(s, saw_scenario_speed(sc, 0), &a, &h->bte, &h->ble);
 }
 
+/* The largest |p|, |TE| and |LE| deflections of a run so far [rad]: the metrics in degrees
+ * are these over DEG at the end. The same numbers as the largest of the quotients: x -> x /
+ * DEG rounded is non-decreasing, so the largest quotient is the quotient of the largest. */
+typedef struct rad_max {
+    double p, tef, lef;
+} rad_max;
+
 /* The metrics of the sample at t_n = t (state x, derivative outputs ax). */
-static inline void sample_metrics(const saw_sim *s, saw_sim_metrics *m, wstate *ws,
+static inline void sample_metrics(const saw_sim *s, saw_sim_metrics *m, wstate *ws, rad_max *mx,
                                   const tinput *t0, const double *x, const aux *ax, double t,
                                   int last, double dt, double *sum_e2)
 {
@@ -1145,12 +1160,12 @@ static inline void sample_metrics(const saw_sim *s, saw_sim_metrics *m, wstate *
     *sum_e2 += edeg * edeg;
     if (edeg > m->max_err_deg_s)
         m->max_err_deg_s = edeg;
-    if (fabs(x[X_P]) / DEG > m->max_p_deg_s)
-        m->max_p_deg_s = fabs(x[X_P]) / DEG;
+    if (fabs(x[X_P]) > mx->p)
+        mx->p = fabs(x[X_P]);
     m->v_peak_m_s = fmax_libm(m->v_peak_m_s, t0->Vair);
     for (int i = 0; i < 2; i++) {
-        m->max_tef_deg = fmax_libm(m->max_tef_deg, fabs(ax->defl[i]) / DEG);
-        m->max_lef_deg = fmax_libm(m->max_lef_deg, fabs(ax->defl[2 + i]) / DEG);
+        mx->tef = fmax_libm(mx->tef, fabs(ax->defl[i]));
+        mx->lef = fmax_libm(mx->lef, fabs(ax->defl[2 + i]));
     }
     if (ax->sat && !last)
         m->saturated_s += dt;
@@ -1285,23 +1300,24 @@ static inline __attribute__((always_inline)) int run_steps(saw_sim *s, hold *h,
     const long N = (long)llround(sc->duration_s / dt);
     tinput t0, th, t1;
     aux ax;
+    rad_max mx = {0, 0, 0};
     int rc = SAW_OK;
     if (alloc)
         allocate_setup(sc, h);
     for (long n = 0; n <= N; n++) {
         double t = n * dt;
+        if (n == 0)
+            time_base(s, t, &t0);
+        else
+            t0 = t1; /* the previous step's end (t1.t is t); its gust part is redone below */
         double gust[3] = {0, 0, 0};
         if (s->has_turb && n < N)
-            saw_turb_step(&s->turb, saw_scenario_speed(sc, t), gust);
+            saw_turb_step(&s->turb, t0.Vs, gust); /* t0.Vs: saw_scenario_speed(sc, t) */
         else if (s->has_turb)
             saw_turb_sample(&s->turb, gust);
         h->ug = gust[SAW_TURB_U];
         h->wg = gust[SAW_TURB_W];
         h->pg = gust[SAW_TURB_P];
-        if (n == 0)
-            time_base(s, t, &t0);
-        else
-            t0 = t1; /* the previous step's end; its gust part is redone below */
         time_gust(s, h, &t0);
         if (per_step && (rc = base_eval(s, h, &t0, x, err)))
             break;
@@ -1309,7 +1325,7 @@ static inline __attribute__((always_inline)) int run_steps(saw_sim *s, hold *h,
             break;
 
         /* ---- sample at t_n: metrics and trace ---- */
-        sample_metrics(s, m, ws, &t0, x, &ax, t, n == N, dt, sum_e2);
+        sample_metrics(s, m, ws, &mx, &t0, x, &ax, t, n == N, dt, sum_e2);
         if (trace && n % sc->record_every == 0)
             record_row(trace, t, &t0, x, &ax, h);
         m->t_end_s = t;
@@ -1338,6 +1354,9 @@ static inline __attribute__((always_inline)) int run_steps(saw_sim *s, hold *h,
             allocate_setup(sc, h);
         m->steps++;
     }
+    m->max_p_deg_s = mx.p / DEG;
+    m->max_tef_deg = mx.tef / DEG;
+    m->max_lef_deg = mx.lef / DEG;
     return rc;
 }
 
