@@ -441,7 +441,6 @@ static int check_step(const saw_sim *s, double lam_max, saw_error *err)
 
 static void curve_at(const saw_sim *s, double V, double *alpha, double *bte, double *ble)
 {
-    assert(s->n_curve >= 2 && s->dv > 0); /* the trim curve has a segment */
     double u = (V - s->v0) / s->dv;
     if (!(u >= 0)) /* clamped as a double first: V may be anything the state reaches */
         u = 0;
@@ -674,6 +673,7 @@ int saw_sim_create(saw_sim **out, const saw_scenario *sc, const saw_sim_options 
         goto fail;
     if ((rc = envelope_setup(s, o, err)))
         goto fail;
+    assert(s->n_curve >= 2 && s->dv > 0); /* curve_at's segment */
     find_reversal(s);
     if ((rc = reference_effectiveness(s, sc, strategy, err)) || (rc = setup_turbulence(s, sc, err)))
         goto fail;
@@ -999,10 +999,11 @@ static inline __attribute__((always_inline)) int deriv(saw_sim *s, const hold *h
     return SAW_OK;
 }
 
-/* The table's queries of both wings at the surfaces defl[4] and the wing inputs in (one
- * pair call), into the step's linearization: table_eval's outputs of each wing. */
-static int base_table(saw_sim *s, hold *h, const saw_sim_wing_in in[2], saw_error *err)
+/* The table's queries of both wings at the inputs h->base_in (one pair call), into the step's
+ * linearization h->base: table_eval's outputs of each wing. */
+static int base_table(saw_sim *s, hold *h, saw_error *err)
 {
+    const saw_sim_wing_in *in = h->base_in;
     const double a = in[0].alpha_rad / DEG; /* the same for both wings */
     const double x[2][SAW_TABLE_NAXES] = {
         {in[0].tef_rad / DEG, in[0].lef_rad / DEG, a, in[0].speed_m_s},
@@ -1022,7 +1023,6 @@ static int base_table(saw_sim *s, hold *h, const saw_sim_wing_in in[2], saw_erro
         o->dM_dalpha = y[w][SAW_T_DM_DALPHA];
         o->dlift_dalpha = y[w][SAW_T_DLIFT_DALPHA];
         o->flags = (rc[w] & 0xf) ? SAW_SIM_AERO_CLAMPED : 0;
-        h->base_in[w] = in[w];
     }
     return SAW_OK;
 }
@@ -1044,18 +1044,23 @@ static int base_eval(saw_sim *s, hold *h, const tinput *ti, const double *x, saw
         deriv(s, h, ti, x, dx, &ax, err, 1);
         memcpy(defl, ax.defl, sizeof defl);
     }
-    double pr = x[X_P] - h->pg;
-    saw_sim_wing_in in[2] = {
-        {defl[0], defl[2], ti->alpha, ti->Vair, -pr},
-        {defl[1], defl[3], ti->alpha, ti->Vair, pr},
-    };
-    if (s->aero.eval == table_eval && s->aero.ctx == &s->tab)
-        return base_table(s, h, in, err);
+    /* written field by field where they are read (a copy of a struct just written would
+     * read it back wider than it was stored) */
+    const double pr = x[X_P] - h->pg;
     for (int w = 0; w < 2; w++) {
-        int rc = s->aero.eval(s->aero.ctx, w, &in[w], &h->base[w], err);
+        saw_sim_wing_in *in = &h->base_in[w];
+        in->tef_rad = defl[w];
+        in->lef_rad = defl[2 + w];
+        in->alpha_rad = ti->alpha;
+        in->speed_m_s = ti->Vair;
+        in->p_w_rad_s = w == SAW_SIM_LEFT ? -pr : pr;
+    }
+    if (s->aero.eval == table_eval && s->aero.ctx == &s->tab)
+        return base_table(s, h, err);
+    for (int w = 0; w < 2; w++) {
+        int rc = s->aero.eval(s->aero.ctx, w, &h->base_in[w], &h->base[w], err);
         if (rc)
             return rc;
-        h->base_in[w] = in[w];
     }
     return SAW_OK;
 }
@@ -1222,34 +1227,42 @@ static inline void record_row(saw_sim_trace *trace, double t, const tinput *t0, 
     trace->n_rows++;
 }
 
-/* RK4 step t_n -> t_n + dt from x with k1 = f(t_n, x); th, t1: the mid and end inputs. */
+/* RK4 step t_n -> t_n + dt from x with k1 = f(t_n, x); th, t1: the mid and end inputs. Without
+ * the lateral terms beta and r stay 0 (their derivatives are 0) and are not combined. */
 static inline __attribute__((always_inline)) int rk4_step(saw_sim *s, const hold *h,
                                                           const tinput *th, const tinput *t1,
                                                           double dt, double *x, const double *k1,
                                                           saw_error *err, const int per_step)
 {
     const saw_scenario *sc = s->sc;
+    const int lat = sc->lat_enabled;
     double xt[NX], k2[NX], k3[NX], k4[NX];
     aux axs;
     int rc;
+    _Static_assert(X_BETA == NX - 2 && X_R == NX - 1, "the lateral states last");
+    xt[X_BETA] = xt[X_R] = 0;
 #pragma GCC unroll 10
     for (int i = 0; i < NX; i++)
-        xt[i] = x[i] + 0.5 * dt * k1[i];
+        if (i < X_BETA || lat)
+            xt[i] = x[i] + 0.5 * dt * k1[i];
     if ((rc = deriv(s, h, th, xt, k2, &axs, err, per_step)))
         return rc;
 #pragma GCC unroll 10
     for (int i = 0; i < NX; i++)
-        xt[i] = x[i] + 0.5 * dt * k2[i];
+        if (i < X_BETA || lat)
+            xt[i] = x[i] + 0.5 * dt * k2[i];
     if ((rc = deriv(s, h, th, xt, k3, &axs, err, per_step)))
         return rc;
 #pragma GCC unroll 10
     for (int i = 0; i < NX; i++)
-        xt[i] = x[i] + dt * k3[i];
+        if (i < X_BETA || lat)
+            xt[i] = x[i] + dt * k3[i];
     if ((rc = deriv(s, h, t1, xt, k4, &axs, err, per_step)))
         return rc;
 #pragma GCC unroll 10
     for (int i = 0; i < NX; i++)
-        x[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+        if (i < X_BETA || lat)
+            x[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
     /* position limits are hard stops: RK4 must not carry a surface past them */
     x[X_TEL] = clampd(x[X_TEL], sc->te_min_rad, sc->te_max_rad);
     x[X_TER] = clampd(x[X_TER], sc->te_min_rad, sc->te_max_rad);
@@ -1318,7 +1331,8 @@ static inline __attribute__((always_inline)) int run_steps(saw_sim *s, hold *h,
         h->ug = gust[SAW_TURB_U];
         h->wg = gust[SAW_TURB_W];
         h->pg = gust[SAW_TURB_P];
-        time_gust(s, h, &t0);
+        if (n == 0 || s->has_turb) /* without gusts t1's gust part holds at t0 unchanged */
+            time_gust(s, h, &t0);
         if (per_step && (rc = base_eval(s, h, &t0, x, err)))
             break;
         if ((rc = deriv(s, h, &t0, x, k1, &ax, err, per_step)))
