@@ -12,6 +12,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 static void entry_free(saw_aero_geometry *e)
 {
     for (int k = 0; k < 5; k++) {
@@ -49,6 +53,82 @@ static int entry_make(saw_aero_geometry *e, const saw_aero_sections *set, double
         }
     }
     saw_section_ref_free(own);
+    return SAW_OK;
+}
+
+/* What a chain of geometries along the TE deflection (one LE deflection) hands from one
+ * geometry to the next: the previous geometry (its te + h partner is this one's te - h
+ * partner when the TE step is 2h) and the panel matrices of its base and LE partners, which
+ * share every LE node with this geometry's. */
+typedef struct chain {
+    const saw_aero_geometry *g; /* previous geometry of the chain, or NULL */
+    saw_section_ref *r[5];      /* its base [0] and LE partners [3], [4] (owned) */
+} chain;
+
+static void chain_free(chain *c)
+{
+    for (int k = 0; k < 5; k++) {
+        saw_section_ref_free(c->r[k]);
+        c->r[k] = NULL;
+    }
+    c->g = NULL;
+}
+
+/* entry_make's five sections, the next of a chain (c: the previous geometry's, updated to
+ * this one's). Each matrix entry is copied from a reference whose nodes it reads are
+ * bitwise this geometry's (saw_section_create_refs): the base from the previous base (the
+ * same LE surface) and the clean section; the TE partners from the base (the same LE
+ * surface); the LE partners from the base (the same TE surface) and the previous
+ * geometry's LE partners (the same LE surface), so only the entries coupling a moved TE
+ * node with a moved LE node are computed. The te - h partner is a copy of the previous
+ * te + h one when their deflections are the same numbers. Every section is the one
+ * saw_section_create makes, bit for bit, whatever the chain. */
+static int entry_make_next(saw_aero_geometry *e, const saw_aero_sections *set, double te, double le,
+                           chain *c, saw_error *err)
+{
+    const double dte[5] = {0, FLAP_H_DEG, -FLAP_H_DEG, 0, 0};
+    const double dle[5] = {0, 0, 0, FLAP_H_DEG, -FLAP_H_DEG};
+    memset(e, 0, sizeof *e);
+    e->te_deg = te;
+    e->le_deg = le;
+    saw_section_ref *mine[5] = {NULL};
+    const saw_aero_geometry *pg = c->g && c->g->le_deg == le ? c->g : NULL;
+    int rc = SAW_OK;
+    saw_section_options o = *set->opt;
+    for (int k = 0; k < 5 && rc == SAW_OK; k++) {
+        o.tef_deg = te + dte[k];
+        o.lef_deg = le + dle[k];
+        if (k == 2 && pg) {
+            const double pte = pg->te_deg + dte[1];
+            if (memcmp(&pte, &o.tef_deg, sizeof pte) == 0) {
+                rc = saw_section_copy(&e->sec[k], pg->sec[1], err);
+                continue;
+            }
+        }
+        const saw_section_ref *own = mine[0] ? mine[0] : set->ref0;
+        const saw_section_ref *from[2] = {NULL, NULL};
+        if (k == 0)
+            from[0] = pg ? c->r[0] : NULL, from[1] = set->ref0;
+        else if (k <= 2)
+            from[0] = own;
+        else
+            from[0] = own, from[1] = pg ? c->r[k] : NULL;
+        /* the base's matrix when deflected (else the clean one serves), the LE partners' */
+        const int keep = (k == 0 && (te != 0.0 || le != 0.0)) || k >= 3;
+        rc = saw_section_create_refs(&e->sec[k], set->af, &o, from, 2, keep ? &mine[k] : NULL, err);
+    }
+    if (rc != SAW_OK) {
+        for (int k = 0; k < 5; k++)
+            saw_section_ref_free(mine[k]);
+        entry_free(e);
+        chain_free(c);
+        return saw_error_prefix(err, "aero: section at tef %g deg, lef %g deg", o.tef_deg,
+                                o.lef_deg);
+    }
+    chain_free(c);
+    for (int k = 0; k < 5; k++)
+        c->r[k] = mine[k];
+    c->g = e;
     return SAW_OK;
 }
 
@@ -135,17 +215,69 @@ int saw_aero_sections_add(saw_aero_sections *set, double te, double le, saw_erro
     return SAW_OK;
 }
 
-/* The geometries are independent, so they are factored in parallel (OpenMP, dynamic
- * schedule: one pair is ~5 panel factorizations); the set is only modified afterwards, by
- * this thread. */
+/* Keys by LE deflection, then TE: the chains of entry_make_next. */
+static int key_le_cmp(const void *a, const void *b)
+{
+    const saw_aero_key *x = a, *y = b;
+    return key_cmp(x->le, x->te, y->le, y->te);
+}
+
+/* The segments of the chains (runs of one LE deflection in keys[0..nu), sorted by
+ * key_le_cmp) for nth threads: runs cut into pieces of at most len keys, len chosen so that
+ * a list schedule of the pieces in order (what a dynamic schedule does), each costing its
+ * keys plus one for its first geometry's fuller assembly, ends soonest. seg0 gets the piece
+ * starts and nu at the end; returns the piece count. The pieces do not change any section
+ * (each is bitwise the fresh one): only the cost. */
+static int chain_segments(const saw_aero_key *keys, int nu, int nth, int *seg0, double *load)
+{
+    int best_len = 1, longest = 1;
+    for (int i = 0, run = 0; i < nu; i++) {
+        run = i > 0 && keys[i].le == keys[i - 1].le ? run + 1 : 1;
+        longest = run > longest ? run : longest;
+    }
+    double best = INFINITY;
+    for (int len = longest; len >= 1; len--) {
+        for (int t = 0; t < nth; t++)
+            load[t] = 0.0;
+        for (int i = 0, start = 0; i <= nu; i++) {
+            if (i < nu && i > start && keys[i].le == keys[i - 1].le && i - start < len)
+                continue;
+            if (i > start) { /* the piece start..i goes to the first free thread */
+                int t0 = 0;
+                for (int t = 1; t < nth; t++)
+                    t0 = load[t] < load[t0] ? t : t0;
+                load[t0] += (double)(i - start) + 1.0;
+            }
+            start = i;
+        }
+        double span = 0.0;
+        for (int t = 0; t < nth; t++)
+            span = load[t] > span ? load[t] : span;
+        if (span < best)
+            best = span, best_len = len;
+    }
+    int ns = 0;
+    for (int i = 0, start = 0; i <= nu; i++) {
+        if (i < nu && i > start && keys[i].le == keys[i - 1].le && i - start < best_len)
+            continue;
+        if (i > start)
+            seg0[ns++] = start;
+        start = i;
+    }
+    seg0[ns] = nu;
+    return ns;
+}
+
+/* The geometries are factored in parallel (OpenMP, dynamic schedule), a chain segment per
+ * task; the set is only modified afterwards, by this thread. */
 int saw_aero_sections_prepare(saw_aero_sections *set, saw_aero_key *keys, int nk, saw_error *err)
 {
-    /* the distinct keys not prepared yet, sorted */
+    /* the distinct keys not prepared yet, sorted by LE then TE deflection */
     int nu = 0;
     for (int i = 0; i < nk; i++)
         if (!saw_aero_sections_find(set, keys[i].te, keys[i].le))
             keys[nu++] = keys[i];
-    qsort(keys, (size_t)nu, sizeof *keys, key2_cmp);
+    qsort(keys, (size_t)nu, sizeof *keys, key_le_cmp);
     nk = nu;
     nu = 0;
     for (int i = 0; i < nk; i++)
@@ -153,35 +285,54 @@ int saw_aero_sections_prepare(saw_aero_sections *set, saw_aero_key *keys, int nk
             keys[nu++] = keys[i];
     if (nu == 0)
         return SAW_OK;
+#ifdef _OPENMP
+    const int nth = omp_get_max_threads();
+#else
+    const int nth = 1;
+#endif
     saw_aero_geometry **made = calloc((size_t)nu, sizeof *made);
     saw_error *errs = calloc((size_t)nu, sizeof *errs);
     int *rcs = calloc((size_t)nu, sizeof *rcs);
+    int *seg0 = malloc(((size_t)nu + 1) * sizeof *seg0);
+    double *load = malloc((size_t)nth * sizeof *load);
     saw_aero_geometry **grown = NULL;
     int rc = SAW_OK;
-    if (!made || !errs || !rcs) {
+    if (!made || !errs || !rcs || !seg0 || !load) {
         rc = saw_error_set(err, SAW_E_NOMEM, "aero prepare: out of memory");
         goto out;
     }
+    const int ns = chain_segments(keys, nu, nth, seg0, load);
 #pragma omp parallel for schedule(dynamic)
-    for (int i = 0; i < nu; i++) {
-        saw_aero_geometry *e = malloc(sizeof *e);
-        if (!e) {
-            rcs[i] = saw_error_set(&errs[i], SAW_E_NOMEM, "aero prepare: out of memory");
-            continue;
-        }
-        rcs[i] = entry_make(e, set, keys[i].te, keys[i].le, &errs[i]);
-        if (rcs[i] != SAW_OK)
-            free(e);
-        else
+    for (int sg = 0; sg < ns; sg++) {
+        chain c = {0};
+        for (int i = seg0[sg]; i < seg0[sg + 1]; i++) {
+            saw_aero_geometry *e = malloc(sizeof *e);
+            if (!e) {
+                rcs[i] = saw_error_set(&errs[i], SAW_E_NOMEM, "aero prepare: out of memory");
+                break;
+            }
+            rcs[i] = entry_make_next(e, set, keys[i].te, keys[i].le, &c, &errs[i]);
+            if (rcs[i] != SAW_OK) {
+                free(e);
+                break; /* the segment's later keys: only a lower key's failure is reported */
+            }
             made[i] = e;
-    }
-    for (int i = 0; i < nu; i++)
-        if (rcs[i] != SAW_OK) {
-            rc = rcs[i];
-            if (err)
-                *err = errs[i];
-            goto out;
         }
+        chain_free(&c);
+    }
+    /* the first failure in (te, le) order, as if every key had been tried: a segment stops at
+     * its first failure, and its later keys lie above it in te */
+    int bad = -1;
+    for (int i = 0; i < nu; i++)
+        if (rcs[i] != SAW_OK &&
+            (bad < 0 || key_cmp(keys[i].te, keys[i].le, keys[bad].te, keys[bad].le) < 0))
+            bad = i;
+    if (bad >= 0) {
+        rc = rcs[bad];
+        if (err)
+            *err = errs[bad];
+        goto out;
+    }
     if (set->n_ent + nu > set->cap_ent) {
         const int cap = 2 * (set->n_ent + nu);
         grown = realloc(set->ent, (size_t)cap * sizeof *grown);
@@ -206,6 +357,8 @@ out:
     free(made);
     free(errs);
     free(rcs);
+    free(seg0);
+    free(load);
     return rc;
 }
 

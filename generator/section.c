@@ -502,100 +502,163 @@ static void batch_atan2(int m, const double *y, const double *x, double *out)
  *   rows 0..n:  sum_j psi_ij g_j - Psi_0 = -psi_inf(x_i, y_i)   (the contour a streamline)
  *   row n+1:    g_0 + g_n = 0                                     (Kutta)
  *   sharp TE:   row n := velocity along the TE bisector at the interior point = -V.b.
- * With ref (a geometry of the same node count, e.g. the undeflected section or the base of
- * a central difference), entry (i, k) is copied from ref's matrix when node i and the nodes
- * k-1, k, k+1 of the two panels meeting at k are bitwise equal to ref's: the entry is then
- * the same function of the same inputs (pb of panel k-1 + pa of panel k, in this order, by
- * the same code), so the matrix equals the one assembled from scratch exactly. A control
- * surface deflection moves only the nodes beyond its hinge, so most pairs are reused.
+ * With references (geometries of the same node count, e.g. the undeflected section, the
+ * base of a central difference, or a neighbour sharing one surface's deflection), entry
+ * (i, k) is copied from the first reference whose node i and nodes k-1, k, k+1 of the two
+ * panels meeting at k are bitwise equal to this geometry's: the entry is then the same
+ * function of the same inputs (pb of panel k-1 + pa of panel k, in this order, by the same
+ * code), so the matrix equals the one assembled from scratch exactly. A control surface
+ * deflection moves only the nodes beyond its hinge, so most pairs are reused; with one
+ * reference sharing the TE surface's deflection and one sharing the LE's, only the entries
+ * coupling a moved TE node with a moved LE node are computed.
  * Returns SAW_OK or SAW_E_NOMEM (scratch). */
-static int assemble(int n, const double *x, const double *y, double *A, const saw_section_ref *ref)
+static int assemble(int n, const double *x, const double *y, double *A,
+                    const saw_section_ref *const *refs_in, int nref_in)
 {
     int M = n + 2, N = n + 1;
     te_info te = te_geometry(n, x, y);
+    const saw_section_ref *refs[SAW_SECTION_MAX_REFS];
+    int nref = 0;
+    for (int r = 0; r < nref_in && nref < SAW_SECTION_MAX_REFS; r++)
+        if (refs_in[r] && refs_in[r]->n == n)
+            refs[nref++] = refs_in[r];
+    /* Which entries of a row are computed depends only on the references its node matches
+     * (a bit set q of at most SAW_SECTION_MAX_REFS): per set, once, the computed columns
+     * (set_cm), and the lists of the nodes whose ln r (kl) and the panels (jl) such a row
+     * needs (set_l), so that a row's work is that of its computed entries. */
+    const int nset = 1 << nref;
     double *work = malloc((size_t)11 * N * sizeof *work);
-    int *idx = malloc((size_t)2 * N * sizeof *idx);
-    unsigned char *flags = malloc((size_t)4 * N);
-    if (!work || !idx || !flags) {
-        free(work), free(idx), free(flags);
+    int *set_l = malloc((size_t)nset * 2 * N * sizeof *set_l);
+    unsigned char *flags = malloc((size_t)(2 + 2 * SAW_SECTION_MAX_REFS + nset) * N);
+    if (!work || !set_l || !flags) {
+        free(work), free(set_l), free(flags);
         return SAW_E_NOMEM;
     }
     double *pl = work, *ptx = work + N, *pty = work + 2 * N, *lr = work + 3 * N;
     double *rsq = work + 4 * N, *bq = work + 5 * N, *bl = work + 6 * N, *bx = work + 7 * N;
     double *bz = work + 8 * N, *bY = work + 9 * N, *bX = work + 10 * N;
-    int *kk = idx, *jj = idx + N;
-    /* same: node k equals ref's; cs: entry column k reusable in a same row (both panels at
-     * k unchanged); pc: panel j must be evaluated in a same row; need: ln r to node k is */
-    unsigned char *same = flags, *cs = flags + N, *pc = flags + 2 * N, *need = flags + 3 * N;
-    if (ref && ref->n != n)
-        ref = NULL;
-    /* bitwise (memcmp, not ==): -0.0 == +0.0, but the copied entries must be those the
-     * same bits give */
-    for (int k = 0; k <= n; k++)
-        same[k] = ref && memcmp(&x[k], &ref->x[k], sizeof *x) == 0 &&
-                  memcmp(&y[k], &ref->y[k], sizeof *y) == 0;
-    for (int k = 0; k <= n; k++)
-        cs[k] = same[k] && (k == 0 || same[k - 1]) && (k == n || same[k + 1]);
-    for (int j = 0; j < n; j++)
-        pc[j] = !(cs[j] && cs[j + 1]);
-    for (int k = 0; k <= n; k++)
-        need[k] = (k > 0 && pc[k - 1]) || (k < n && pc[k]);
+    /* per set: cm: entry column k computed (no reference has it); pc: panel j evaluated;
+     * need: ln r to node k is. Per reference r: same[r]: node k equals r's; cs[r]: entry
+     * column k reusable in a row whose node equals r's (both panels at k unchanged) */
+    unsigned char *pc = flags, *need = flags + N;
+    unsigned char *set_cm = flags + (size_t)(2 + 2 * SAW_SECTION_MAX_REFS) * N;
+    unsigned char *same[SAW_SECTION_MAX_REFS], *cs[SAW_SECTION_MAX_REFS];
+    for (int r = 0; r < nref; r++) {
+        same[r] = flags + (size_t)(2 + 2 * r) * N;
+        cs[r] = flags + (size_t)(3 + 2 * r) * N;
+        /* bitwise (memcmp, not ==): -0.0 == +0.0, but the copied entries must be those the
+         * same bits give */
+        for (int k = 0; k <= n; k++)
+            same[r][k] = memcmp(&x[k], &refs[r]->x[k], sizeof *x) == 0 &&
+                         memcmp(&y[k], &refs[r]->y[k], sizeof *y) == 0;
+        for (int k = 0; k <= n; k++)
+            cs[r][k] = same[r][k] && (k == 0 || same[r][k - 1]) && (k == n || same[r][k + 1]);
+    }
     for (int j = 0; j < n; j++) {
         double l = hypot(x[j + 1] - x[j], y[j + 1] - y[j]);
         pl[j] = l;
         ptx[j] = (x[j + 1] - x[j]) / l;
         pty[j] = (y[j + 1] - y[j]) / l;
     }
+    /* rows[r]: row i may copy from reference r (its node is r's, and r's row n is not the
+     * bisector condition). The copies column by column (contiguous in column-major
+     * storage), each entry from the first reference that has it. */
+    unsigned char *rows[SAW_SECTION_MAX_REFS];
+    for (int r = 0; r < nref; r++) {
+        rows[r] = same[r]; /* same[r] is not needed any more: rewritten in place */
+        if (refs[r]->sharp)
+            rows[r][n] = 0;
+        if (te.sharp)
+            rows[r][n] = 0;
+    }
     memset(A, 0, (size_t)M * M * sizeof *A);
+    for (int k = 0; k <= n; k++) {
+        double *Ak = A + (size_t)k * M;
+        for (int r = nref - 1; r >= 0; r--) { /* the first reference's copy written last */
+            if (!cs[r][k])
+                continue;
+            const double *Ark = refs[r]->A + (size_t)k * M;
+            const unsigned char *ok = rows[r];
+            for (int i = 0; i <= n; i++)
+                if (ok[i])
+                    Ak[i] = Ark[i];
+        }
+    }
+    int set_nk[1 << SAW_SECTION_MAX_REFS], set_nj[1 << SAW_SECTION_MAX_REFS];
+    for (int q = 0; q < nset; q++)
+        set_nk[q] = -1; /* not made yet */
     for (int i = 0; i <= n; i++) {
         if (i == n && te.sharp)
             continue;
-        const int row_same = same[i] && !(i == n && ref->sharp);
         const double xi = x[i], yi = y[i];
-        if (row_same)
+        int q = 0;
+        for (int r = 0; r < nref; r++)
+            q |= rows[r][i] << r;
+        unsigned char *cm = set_cm + (size_t)q * N;
+        int *kl = set_l + (size_t)q * 2 * N, *jl = kl + N;
+        if (set_nk[q] < 0) {
+            memset(cm, 1, (size_t)N);
+            for (int r = 0; r < nref; r++) {
+                if (!(q >> r & 1))
+                    continue;
+                const unsigned char *c = cs[r];
+                for (int k = 0; k <= n; k++)
+                    cm[k] &= (unsigned char)!c[k];
+            }
+            for (int j = 0; j < n; j++) /* 0/1 flags: | without branches */
+                pc[j] = cm[j] | cm[j + 1];
+            need[0] = pc[0];
+            for (int k = 1; k < n; k++)
+                need[k] = pc[k - 1] | pc[k];
+            need[n] = pc[n - 1];
+            int nk = 0, nj = 0;
             for (int k = 0; k <= n; k++)
-                if (cs[k])
-                    A[i + (size_t)k * M] = ref->A[i + (size_t)k * M];
+                if (need[k])
+                    kl[nk++] = k;
+            for (int j = 0; j < n; j++)
+                if (pc[j])
+                    jl[nj++] = j;
+            set_nk[q] = nk;
+            set_nj[q] = nj;
+        }
+        if (set_nj[q] == 0)
+            continue; /* every entry copied */
         /* ln r and r^2 of the node pairs (i, k) this row needs, each once */
-        int m = 0;
-        for (int k = 0; k <= n; k++) {
-            if (row_same && !need[k])
-                continue;
-            double dx = xi - x[k], dy = yi - y[k], q = dx * dx + dy * dy;
-            rsq[k] = q;
-            kk[m] = k;
-            bq[m++] = q > 0 ? q : 1.0;
+        int m = set_nk[q];
+        for (int t = 0; t < m; t++) {
+            const int k = kl[t];
+            double dx = xi - x[k], dy = yi - y[k], d2 = dx * dx + dy * dy;
+            rsq[k] = d2;
+            bq[t] = d2 > 0 ? d2 : 1.0;
         }
         batch_log(m, bq, bl);
         for (int t = 0; t < m; t++)
-            lr[kk[t]] = rsq[kk[t]] > 0 ? 0.5 * bl[t] : 0.0;
+            lr[kl[t]] = rsq[kl[t]] > 0 ? 0.5 * bl[t] : 0.0;
         /* the panels this row needs, in the panel frame: P - A = (x, z); the subtended angle
          * Theta = atan2(z l, x (x - l) + z^2) (see panel_psi_fin) */
-        m = 0;
-        for (int j = 0; j < n; j++) {
-            if (row_same && !pc[j])
-                continue;
+        m = set_nj[q];
+        for (int t = 0; t < m; t++) {
+            const int j = jl[t];
             double rx = xi - x[j], ry = yi - y[j], l = pl[j];
             double px = rx * ptx[j] + ry * pty[j], pz = -rx * pty[j] + ry * ptx[j];
-            jj[m] = j;
-            bx[m] = px;
-            bz[m] = pz;
-            bY[m] = pz * l;
-            bX[m++] = px * (px - l) + pz * pz;
+            bx[t] = px;
+            bz[t] = pz;
+            bY[t] = pz * l;
+            bX[t] = px * (px - l) + pz * pz;
         }
         batch_atan2(m, bY, bX, bq);
         for (int t = 0; t < m; t++) {
-            const int j = jj[t];
+            const int j = jl[t];
             double pa, pb;
             panel_psi_fin(pl[j], bx[t], bz[t], bq[t], rsq[j], lr[j], rsq[j + 1], lr[j + 1], &pa,
                           &pb);
-            if (!(row_same && cs[j]))
+            if (cm[j])
                 A[i + (size_t)j * M] += pa;
-            if (!(row_same && cs[j + 1]))
+            if (cm[j + 1])
                 A[i + (size_t)(j + 1) * M] += pb;
         }
     }
-    free(work), free(idx), free(flags);
+    free(work), free(set_l), free(flags);
     for (int i = 0; i <= n; i++)
         A[i + (size_t)(n + 1) * M] = (i == n && te.sharp) ? 0.0 : -1.0;
     if (te.sharp) {
@@ -656,9 +719,24 @@ static int solve(int N, double *A, double *b, int nrhs, saw_error *err)
     lapack_int *ipiv = malloc((size_t)N * sizeof *ipiv);
     if (!ipiv)
         return saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
-    lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, N, N, A, N, ipiv);
+    /* The _work forms: column-major needs no copy. The plain forms' NaN scans of A and b
+     * (~4 % of a section's build at 160 panels, A scanned twice) are replaced by one scan
+     * before and one of the solutions after, which report what the scans reported (info -5
+     * for A, -8 for b). */
+    const size_t NN = (size_t)N * (size_t)N, Nb = (size_t)N * (size_t)nrhs;
+    int nan_a = 0, nan_b = 0;
+    for (size_t k = 0; k < NN; k++)
+        nan_a |= A[k] != A[k];
+    for (size_t k = 0; k < Nb; k++)
+        nan_b |= b[k] != b[k];
+    lapack_int info = nan_a ? -5 : nan_b ? -8 : 0;
     if (info == 0)
-        info = LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', N, nrhs, A, N, ipiv, b, N);
+        info = LAPACKE_dgetrf_work(LAPACK_COL_MAJOR, N, N, A, N, ipiv);
+    if (info == 0)
+        info = LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'N', N, nrhs, A, N, ipiv, b, N);
+    for (size_t k = 0; info == 0 && k < Nb; k++)
+        if (b[k] != b[k])
+            info = -5; /* a NaN in the factors, which dgetrs's scan of A would have reported */
     free(ipiv);
     if (info != 0)
         return saw_error_set(err, SAW_E_SINGULAR,
@@ -788,6 +866,32 @@ int saw_section_create_reuse(saw_section **out, const saw_airfoil *base,
                              const saw_section_options *o, const saw_section_ref *from,
                              saw_section_ref **keep, saw_error *err)
 {
+    return saw_section_create_refs(out, base, o, &from, 1, keep, err);
+}
+
+int saw_section_copy(saw_section **out, const saw_section *s, saw_error *err)
+{
+    *out = NULL;
+    const size_t N = (size_t)s->n + 1;
+    saw_section *c = malloc(sizeof *c);
+    if (c)
+        *c = *s, c->x = malloc(4 * N * sizeof *c->x);
+    if (!c || !c->x) {
+        free(c);
+        return saw_error_set(err, SAW_E_NOMEM, "section: out of memory for %d panels", s->n);
+    }
+    memcpy(c->x, s->x, 4 * N * sizeof *c->x);
+    c->y = c->x + N;
+    c->g0 = c->x + 2 * N;
+    c->g90 = c->x + 3 * N;
+    *out = c;
+    return SAW_OK;
+}
+
+int saw_section_create_refs(saw_section **out, const saw_airfoil *base,
+                            const saw_section_options *o, const saw_section_ref *const *from,
+                            int nfrom, saw_section_ref **keep, saw_error *err)
+{
     if (out)
         *out = NULL;
     if (keep)
@@ -825,7 +929,7 @@ int saw_section_create_reuse(saw_section **out, const saw_airfoil *base,
     memcpy(s->x, p.x, (size_t)N * sizeof *s->x);
     memcpy(s->y, p.y, (size_t)N * sizeof *s->y);
     pts_free(&p);
-    if (assemble(n, s->x, s->y, A, from) != SAW_OK) {
+    if (assemble(n, s->x, s->y, A, from, nfrom) != SAW_OK) {
         free(A), free(b), saw_section_free(s), saw_section_ref_free(r);
         return saw_error_set(err, SAW_E_NOMEM, "section: out of memory for %d panels", n);
     }
@@ -937,7 +1041,7 @@ int saw_section_eval_direct(const saw_section *s, double alpha_rad, double xref_
 {
     int n = s->n, N = n + 1, M = n + 2;
     double *A = malloc((size_t)M * M * sizeof *A), *b = malloc((size_t)4 * M * sizeof *b);
-    if (!A || !b || assemble(n, s->x, s->y, A, NULL) != SAW_OK) {
+    if (!A || !b || assemble(n, s->x, s->y, A, NULL, 0) != SAW_OK) {
         free(A), free(b);
         return saw_error_set(err, SAW_E_NOMEM, "section: out of memory");
     }

@@ -554,26 +554,59 @@ static void work_free(sweep_work *wk)
     free(wk->pt_le);
 }
 
+/* Pairs per saw_aero_model_prepare call: a stop request is seen between calls (~0.5 s of
+ * factoring on 2 cores at 160 panels), and a call is long enough that its chains of
+ * geometries along tef (aero_sections.c) reuse each other's panel matrices. */
+#define PREPARE_CHUNK 512
+
+typedef struct pair_key {
+    double te, le;
+} pair_key;
+
+static int pair_le_cmp(const void *a, const void *b)
+{
+    const pair_key *x = a, *y = b;
+    if (x->le != y->le)
+        return x->le < y->le ? -1 : 1;
+    return (x->te > y->te) - (x->te < y->te);
+}
+
 /* The part's (tef, lef) pairs' sections factored by saw_aero_model_prepare (itself
- * OpenMP-parallel, with the sweep's nth threads), nl pairs (a tef row of the whole grid) at
- * a time so that a stop request is seen within a row. */
-static int prepare_shared(saw_aero_model *model, const saw_sweep_options *o, int nth, int nl,
+ * OpenMP-parallel, with the sweep's nth threads), PREPARE_CHUNK pairs at a time in (lef,
+ * tef) order: the order of the section cache's chains, so that a chunk holds whole runs
+ * of one lef. The factored sections do not depend on the order or the chunks. */
+static int prepare_shared(saw_aero_model *model, const saw_sweep_options *o, int nth,
                           const sweep_work *wk, saw_error *err)
 {
     int rc = SAW_OK;
+    const int np = wk->npair;
+    pair_key *pk = malloc(((size_t)np + 1) * sizeof *pk);
+    double *te = malloc(((size_t)np + 1) * sizeof *te), *le = malloc(((size_t)np + 1) * sizeof *le);
+    if (!pk || !te || !le) {
+        free(pk), free(te), free(le);
+        return saw_error_set(err, SAW_E_NOMEM, "sweep: out of memory (%d pairs)", np);
+    }
+    for (int i = 0; i < np; i++)
+        pk[i] = (pair_key){wk->pt_te[i], wk->pt_le[i]};
+    qsort(pk, (size_t)np, sizeof *pk, pair_le_cmp);
+    for (int i = 0; i < np; i++)
+        te[i] = pk[i].te, le[i] = pk[i].le;
+    free(pk);
 #ifdef _OPENMP
     int team = omp_get_max_threads();
     omp_set_num_threads(nth);
 #else
     (void)nth;
 #endif
-    for (int i = 0; i < wk->npair && rc == SAW_OK && !(o->stop && *o->stop); i += nl) {
-        const int n = wk->npair - i < nl ? wk->npair - i : nl;
-        rc = saw_aero_model_prepare(model, n, wk->pt_te + i, wk->pt_le + i, err);
+    for (int i = 0; i < np && rc == SAW_OK && !(o->stop && *o->stop); i += PREPARE_CHUNK) {
+        const int n = np - i < PREPARE_CHUNK ? np - i : PREPARE_CHUNK;
+        rc = saw_aero_model_prepare(model, n, te + i, le + i, err);
     }
 #ifdef _OPENMP
     omp_set_num_threads(team);
 #endif
+    free(te);
+    free(le);
     if (rc != SAW_OK)
         return rc;
     if (o->stop && *o->stop)
@@ -783,7 +816,7 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
      * count), and read by all threads. Otherwise each pair is swept whole by one thread,
      * whose workspace factors the pair's sections on first use: also once per pair and in
      * parallel, without the separate stage. */
-    if (o->shared_prepare && (rc = prepare_shared(model, o, nth, nl, &wk, err)) != SAW_OK)
+    if (o->shared_prepare && (rc = prepare_shared(model, o, nth, &wk, err)) != SAW_OK)
         goto out;
     const int ndof = saw_aero_model_ndof(model);
     if ((rc = threads_create(th, nth, model, o->timing, err)) != SAW_OK)

@@ -116,5 +116,15 @@ int saw_section_ref_create(saw_section_ref **out, const saw_airfoil *base,
                            const saw_section_options *o, const saw_section_ref *from,
                            saw_error *err);
 void saw_section_ref_free(saw_section_ref *r); /* NULL-safe */
+/* The same with several references (NULL entries and those of another node count are
+ * skipped; at most SAW_SECTION_MAX_REFS are used): each entry is copied from the first one
+ * whose inputs are bitwise this geometry's -- e.g. one sharing the TE surface's deflection and
+ * one sharing the LE's. Still identical to saw_section_create's section. */
+#define SAW_SECTION_MAX_REFS 4
+int saw_section_create_refs(saw_section **out, const saw_airfoil *base,
+                            const saw_section_options *o, const saw_section_ref *const *from,
+                            int nfrom, saw_section_ref **keep, saw_error *err);
+/* A copy of s (bit for bit), owned by the caller. SAW_E_NOMEM. */
+int saw_section_copy(saw_section **out, const saw_section *s, saw_error *err);
 
 #endif
