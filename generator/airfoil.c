@@ -272,13 +272,26 @@ static int crossing_check(int n, const double *x, const double *y, const int *li
 {
     char msg[400];
     int nseg = open_te ? n : n - 1;
+    /* the segments' bounding boxes, once (segments_cross's first test, on the same values:
+     * the pairs it rejects are skipped here without the call) */
+    double *box = nseg > 0 ? malloc((size_t)4 * (size_t)nseg * sizeof *box) : NULL;
+    if (box)
+        for (int a = 0; a < nseg; a++) {
+            int a1 = (a + 1) % n;
+            box[4 * a] = dmin(x[a], x[a1]), box[4 * a + 1] = dmax(x[a], x[a1]);
+            box[4 * a + 2] = dmin(y[a], y[a1]), box[4 * a + 3] = dmax(y[a], y[a1]);
+        }
     for (int a = 0; a < nseg; a++) {
         int a1 = (a + 1) % n;
         for (int b = a + 2; b < nseg; b++) {
+            if (box && (box[4 * a + 1] < box[4 * b] || box[4 * b + 1] < box[4 * a] ||
+                        box[4 * a + 3] < box[4 * b + 2] || box[4 * b + 3] < box[4 * a + 2]))
+                continue;
             if ((b + 1) % n == a || (nseg == n - 1 && a == 0 && b == n - 2))
                 continue; /* adjacent through the closure */
             int b1 = (b + 1) % n;
             if (segments_cross(x, y, a, a1, b, b1)) {
+                free(box);
                 if (line)
                     snprintf(msg, sizeof msg,
                              "contour crosses itself: segment from line %d to %d crosses the "
@@ -292,6 +305,7 @@ static int crossing_check(int n, const double *x, const double *y, const int *li
             }
         }
     }
+    free(box);
     return SAW_OK;
 }
 

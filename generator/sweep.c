@@ -312,17 +312,23 @@ static int write_body(writer *w, const char *path, const saw_sweep_grid *g, cons
                                  saw_table_axis_names[k], saw_h5_reason(w->why));
     }
 
-    /* Outputs: gather each column out of the node-major records. */
-    double *col = malloc(nn * sizeof *col);
+    /* Outputs: the node-major records transposed into columns in one pass, blocks of
+     * records that stay in cache (gathering one column at a time read every record's line
+     * once per column: 18 passes over the whole table). */
+    double *col = malloc(nn * SAW_TABLE_NOUT * sizeof *col);
     if (!col)
         return saw_error_set(err, SAW_E_NOMEM, "%s: out of memory (%zu points)", path, nn);
-    const saw_table_column *cols = saw_table_columns();
-    for (int k = 0; k < SAW_TABLE_NOUT && rc == SAW_OK; k++) {
-        for (size_t i = 0; i < nn; i++)
-            col[i] = data[i * SAW_TABLE_NOUT + (size_t)k];
-        rc = put_4d(w, dims, cols[k].name, cols[k].units, cols[k].description, H5T_IEEE_F64LE,
-                    H5T_NATIVE_DOUBLE, col, err, path);
+    enum { TRANSPOSE_BLOCK = 512 };
+    for (size_t i0 = 0; i0 < nn; i0 += TRANSPOSE_BLOCK) {
+        const size_t i1 = nn - i0 < TRANSPOSE_BLOCK ? nn : i0 + TRANSPOSE_BLOCK;
+        for (size_t k = 0; k < SAW_TABLE_NOUT; k++)
+            for (size_t i = i0; i < i1; i++)
+                col[k * nn + i] = data[i * SAW_TABLE_NOUT + k];
     }
+    const saw_table_column *cols = saw_table_columns();
+    for (int k = 0; k < SAW_TABLE_NOUT && rc == SAW_OK; k++)
+        rc = put_4d(w, dims, cols[k].name, cols[k].units, cols[k].description, H5T_IEEE_F64LE,
+                    H5T_NATIVE_DOUBLE, col + (size_t)k * nn, err, path);
     free(col);
     if (rc == SAW_OK)
         rc = put_4d(w, dims, "iterations", "1", "solver iterations at the point", H5T_STD_I32LE,
@@ -679,10 +685,13 @@ static void sum_timing(const sweep_thread *th, int nth, saw_aero_timing *t)
 }
 
 /* The solve stage: the part's tasks (wk), dynamically scheduled over nth threads (th[k] is
- * thread k's). Returns the points done (all np of the part unless a thread failed or a stop
- * was requested). */
+ * thread k's). With flutter_wing, the table's flutter analysis (flutter_stage, into fres)
+ * is one more task: the first thread free takes it while the others start on the lines, so
+ * that it does not run alone after them (its own parallel loops run on that one thread,
+ * and their results do not depend on the thread count). Returns the points done (all np
+ * of the part unless a thread failed or a stop was requested). */
 static long solve_lines(sweep_thread *th, int nth, const sweep_shared *sh, const sweep_work *wk,
-                        long np)
+                        long np, const saw_wing *flutter_wing, saw_sweep_result *fres)
 {
     const saw_sweep_options opt = *sh->opt;
     const int nv = sh->nv;
@@ -690,13 +699,17 @@ static long solve_lines(sweep_thread *th, int nth, const sweep_shared *sh, const
     long done = 0;
     int abort_all = 0;
 #pragma omp parallel num_threads(nth) default(none) shared(th, sh, done, abort_all, opt)           \
-    firstprivate(nv, ntask, own, task0, np)
+    firstprivate(nv, ntask, own, task0, np, flutter_wing, fres)
     {
         int tid = 0;
 #ifdef _OPENMP
         tid = omp_get_thread_num();
 #endif
         sweep_thread *me = &th[tid];
+        if (flutter_wing) {
+#pragma omp single nowait
+            flutter_stage(flutter_wing, fres);
+        }
 #pragma omp for schedule(dynamic, 1)
         for (long task = 0; task < ntask; task++) {
             for (long k = task0[task]; k < task0[task + 1]; k++) {
@@ -843,7 +856,9 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
      * warm-start chain (cold at the line's first speed, then the previous converged speed)
      * does not depend on which thread -- or which part -- runs the line: values are
      * bit-identical whatever nth and parts. */
-    const long done = solve_lines(th, nth, &sh, &wk, np_own);
+    res->flutter_m_s = res->flutter_hz = NAN;
+    res->flutter_v_max_m_s = wing->v_max_m_s;
+    const long done = solve_lines(th, nth, &sh, &wk, np_own, o->flutter ? wing : NULL, res);
     double t3 = saw_clock_now();
     sum_timing(th, nth, &res->aero);
 
@@ -864,10 +879,6 @@ int saw_sweep_run(const saw_wing *wing, const saw_sweep_options *o, saw_sweep_re
     res->stage_s[SAW_SWEEP_STAGE_SOLVE] = t3 - t2;
     res->wall_time_s = t3 - t0;
     res->warm_start = o->warm_start;
-    res->flutter_m_s = res->flutter_hz = NAN;
-    res->flutter_v_max_m_s = wing->v_max_m_s;
-    if (o->flutter)
-        flutter_stage(wing, res);
     res->wall_time_s = saw_clock_now() - t0;
     rc = SAW_OK;
 out:
