@@ -921,6 +921,52 @@ Test(section, reused_influence_coefficients_equal_a_fresh_assembly_exactly)
     saw_airfoil_free(&af);
 }
 
+/* Several references (saw_section_create_refs), as the aeroelastic solver's chains of
+ * geometries use them: one sharing the TE surface's deflection, one sharing the LE's, so
+ * that only the entries coupling the two moved surfaces are computed; the section equals
+ * the fresh one bit for bit, in either order of the references, with a NULL or a foreign
+ * (other panel count) one among them; and saw_section_copy is the section bit for bit. */
+Test(section, several_references_equal_a_fresh_assembly_exactly)
+{
+    saw_airfoil af = load("NACA2412");
+    saw_error e;
+    for (int shape = 0; shape < 2; shape++) {
+        saw_section_options o = opts(160), o80 = opts(80);
+        o.te_shape = o.le_shape = shape;
+        o80.te_shape = o80.le_shape = shape;
+        const double te[3] = {3.0, -7.5, 0.5}, le[3] = {-4.0, 6.0, 2.0};
+        for (int k = 0; k < 3; k++) {
+            saw_section_options ot = o, ol = o, ob = o;
+            ot.tef_deg = te[k], ot.lef_deg = le[k] - 2.0; /* the same TE deflection */
+            ol.tef_deg = te[k] - 1.0, ol.lef_deg = le[k]; /* the same LE deflection */
+            ob.tef_deg = te[k], ob.lef_deg = le[k];
+            o80.tef_deg = te[k];
+            saw_section_ref *rt = NULL, *rl = NULL, *r80 = NULL;
+            cr_assert_eq(saw_section_ref_create(&rt, &af, &ot, NULL, &e), SAW_OK, "%s", e.msg);
+            cr_assert_eq(saw_section_ref_create(&rl, &af, &ol, NULL, &e), SAW_OK, "%s", e.msg);
+            cr_assert_eq(saw_section_ref_create(&r80, &af, &o80, NULL, &e), SAW_OK, "%s", e.msg);
+            saw_section *fresh = make(&af, &ob);
+            const saw_section_ref *orders[3][4] = {
+                {rt, rl, NULL, NULL}, {rl, NULL, r80, rt}, {r80, rt, rl, NULL}};
+            for (int q = 0; q < 3; q++) {
+                saw_section *re = NULL, *copy = NULL;
+                cr_assert_eq(saw_section_create_refs(&re, &af, &ob, orders[q], 4, NULL, &e), SAW_OK,
+                             "%s", e.msg);
+                assert_same_section(fresh, re);
+                cr_assert_eq(saw_section_copy(&copy, re, &e), SAW_OK, "%s", e.msg);
+                saw_section_free(re);
+                assert_same_section(fresh, copy);
+                saw_section_free(copy);
+            }
+            saw_section_free(fresh);
+            saw_section_ref_free(rt);
+            saw_section_ref_free(rl);
+            saw_section_ref_free(r80);
+        }
+    }
+    saw_airfoil_free(&af);
+}
+
 /* ------------------------------------------------------------------ superposition, derivatives */
 
 Test(section, superposition_equals_a_fresh_solve)
