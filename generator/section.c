@@ -713,6 +713,32 @@ static void pressure(int n, const double *x, const double *y, const double *f, d
     *cm = sm;
 }
 
+/* Whether any of v[0..m) is a NaN (an unordered comparison), two at a time with SSE2. */
+#if defined(__SSE2__)
+#include <emmintrin.h>
+static int has_nan(const double *v, size_t m)
+{
+    __m128d acc = _mm_setzero_pd();
+    size_t k = 0;
+    for (; k + 2 <= m; k += 2) {
+        const __m128d a = _mm_loadu_pd(v + k);
+        acc = _mm_or_pd(acc, _mm_cmpunord_pd(a, a));
+    }
+    int bad = _mm_movemask_pd(acc) != 0;
+    for (; k < m; k++)
+        bad |= v[k] != v[k];
+    return bad;
+}
+#else
+static int has_nan(const double *v, size_t m)
+{
+    int bad = 0;
+    for (size_t k = 0; k < m; k++)
+        bad |= v[k] != v[k];
+    return bad;
+}
+#endif
+
 /* Factor A (overwritten by its LU) and solve for nrhs right-hand sides in b (N x nrhs). */
 static int solve(int N, double *A, double *b, int nrhs, saw_error *err)
 {
@@ -724,12 +750,7 @@ static int solve(int N, double *A, double *b, int nrhs, saw_error *err)
      * before and one of the solutions after, which report what the scans reported (info -5
      * for A, -8 for b). */
     const size_t NN = (size_t)N * (size_t)N, Nb = (size_t)N * (size_t)nrhs;
-    int nan_a = 0, nan_b = 0;
-    for (size_t k = 0; k < NN; k++)
-        nan_a |= A[k] != A[k];
-    for (size_t k = 0; k < Nb; k++)
-        nan_b |= b[k] != b[k];
-    lapack_int info = nan_a ? -5 : nan_b ? -8 : 0;
+    lapack_int info = has_nan(A, NN) ? -5 : has_nan(b, Nb) ? -8 : 0;
     if (info == 0)
         info = LAPACKE_dgetrf_work(LAPACK_COL_MAJOR, N, N, A, N, ipiv);
     if (info == 0)
