@@ -20,7 +20,8 @@ typedef struct figures {
     double wall_s, solve_s, write_s, stage[SAW_SWEEP_NSTAGES];
     double section_s, assembly_s, factor_s; /* summed over threads */
     double mean_iter;
-    double flutter_s; /* [s] the flutter stage that follows the solves (serial) */
+    double flutter_s; /* [s] wall after the solve stage, before the write (the flutter analysis
+                       * is a task of the solve stage: what is left here is its tail) */
     double cpu_s;     /* [s] process CPU time of the run (all threads) */
     long points, bad;
 } figures;
@@ -82,7 +83,7 @@ static void print(const char *label, const figures *f)
 {
     double w = f->wall_s;
     printf("%-28s %7ld points  %7.2f s  %8.0f points/s  (model %4.1f%%, sections+prepare "
-           "%4.1f%%, solve %4.1f%%, flutter %4.1f%%, write %4.1f%%); CPU %.2f s\n",
+           "%4.1f%%, solve %4.1f%%, after-solve %4.1f%%, write %4.1f%%); CPU %.2f s\n",
            label, f->points, w, (double)f->points / w, 100 * f->stage[SAW_SWEEP_STAGE_MODEL] / w,
            100 * f->stage[SAW_SWEEP_STAGE_PREPARE] / w, 100 * f->stage[SAW_SWEEP_STAGE_SOLVE] / w,
            100 * f->flutter_s / w, 100 * f->stage[SAW_SWEEP_STAGE_WRITE] / w, f->cpu_s);
@@ -117,9 +118,11 @@ int main(void)
         f2 = f2b;
     print("1 thread", &f1);
     print("2 threads", &f2);
-    printf("speedup with 2 threads: %.2f (target >= 1.8); 2-thread wall %.2f s (target <= 1.0 s), "
-           "1 thread %.2f s; of it the flutter stage %.3f s (serial)\n",
-           f1.wall_s / f2.wall_s, f2.wall_s, f1.wall_s, f2.flutter_s);
+    printf(
+        "speedup with 2 threads: %.2f (target >= 1.8); 2-thread wall %.2f s (target <= 1.0 s), "
+        "1 thread %.2f s; of it after the solve stage %.3f s (the flutter analysis is one of its "
+        "tasks)\n",
+        f1.wall_s / f2.wall_s, f2.wall_s, f1.wall_s, f2.flutter_s);
     printf("cores busy (CPU time / wall): %.2f with 1 thread, %.2f with 2; CPU-time ratio "
            "2-thread/1-thread %.2f (1.0 = no parallel overhead)\n",
            busy(&f1), busy(&f2), f2.cpu_s / f1.cpu_s);
