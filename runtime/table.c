@@ -133,18 +133,20 @@ typedef struct attr {
 
 /* What the interpolation needs of one axis, packed together (one cache line per axis). */
 typedef struct axis_info {
-    const double *v; /* breakpoints (= the table's ax[a]) */
-    double lo, hi;   /* first and last breakpoint */
-    double inv_h;    /* 1 / step if uniform */
-    int n;           /* breakpoints */
-    int ncell;       /* cells: max(n - 1, 1) */
-    int uniform;     /* 1 if equally spaced (to 1e-9 of the step) */
+    const double *v;    /* breakpoints (= the table's ax[a]) */
+    const double *rinv; /* rinv[i] = 1 / (v[i+1] - v[i]) per cell (see cell_fraction) */
+    double lo, hi;      /* first and last breakpoint */
+    double inv_h;       /* 1 / step if uniform */
+    int n;              /* breakpoints */
+    int ncell;          /* cells: max(n - 1, 1) */
+    int uniform;        /* 1 if equally spaced (to 1e-9 of the step) */
 } axis_info;
 
 struct saw_table {
     axis_info ai[SAW_TABLE_NAXES]; /* per-axis interpolation data */
     int n[SAW_TABLE_NAXES];        /* breakpoints per axis */
     double *ax[SAW_TABLE_NAXES];   /* breakpoints */
+    double *rinv;                  /* every axis's cell reciprocals (axis_info.rinv) */
     int uniform[SAW_TABLE_NAXES];  /* 1 if equally spaced (to round-off) */
     double x0[SAW_TABLE_NAXES];    /* first breakpoint */
     double inv_h[SAW_TABLE_NAXES]; /* 1 / uniform step */
@@ -170,7 +172,8 @@ struct saw_table {
     /* Aircraft constants of the derived columns (see derive_columns), from the root
      * attributes; derive = 0 when one is missing or not > 0 (stored columns are used). */
     int derive;
-    double rho, S, b, Ixx; /* [kg/m^3], [m^2], [m], [kg m^2] */
+    double rho, S, b, Ixx;      /* [kg/m^3], [m^2], [m], [kg m^2] */
+    double half_Ixx, nhalf_Ixx; /* Ixx / 2, -Ixx / 2 (see derive_columns) */
 };
 
 /* node(it, il, ia, iv) = ((it*n_lef + il)*n_alpha + ia)*n_speed + iv */
@@ -188,6 +191,7 @@ void saw_table_free(saw_table *t)
     for (int a = 0; a < SAW_TABLE_NAXES; a++) {
         free(t->ax[a]);
     }
+    free(t->rinv);
     free(t->data);
     free(t->pair_data);
     free(t->status);
@@ -1194,16 +1198,28 @@ static int load_axes(loader *L)
 }
 
 /* Interpolation data of the (checked) axes. */
-static void index_axes(saw_table *t)
+static int index_axes(loader *L)
 {
+    saw_table *t = L->t;
+    size_t cells = 0;
+    for (int a = 0; a < SAW_TABLE_NAXES; a++)
+        cells += (size_t)(t->n[a] > 1 ? t->n[a] - 1 : 1);
+    t->rinv = malloc(cells * sizeof(double));
+    if (!t->rinv)
+        return saw_error_set(L->err, SAW_E_NOMEM, "%s: out of memory", L->path);
+    double *r = t->rinv;
     for (int a = 0; a < SAW_TABLE_NAXES; a++) {
         const double *v = t->ax[a];
         int n = t->n[a];
         t->x0[a] = v[0];
         t->uniform[a] = detect_uniform(v, n, &t->inv_h[a]);
         t->ncell[a] = n > 1 ? n - 1 : 1;
-        t->ai[a] = (axis_info){v, v[0], v[n - 1], t->inv_h[a], n, t->ncell[a], t->uniform[a]};
+        for (int i = 0; i < t->ncell[a]; i++)
+            r[i] = n > 1 ? 1.0 / (v[i + 1] - v[i]) : 0.0;
+        t->ai[a] = (axis_info){v, r, v[0], v[n - 1], t->inv_h[a], n, t->ncell[a], t->uniform[a]};
+        r += t->ncell[a];
     }
+    return SAW_OK;
 }
 
 static int check_scales(loader *L, hid_t d, const char *name)
@@ -1414,8 +1430,7 @@ static int load_body(loader *L, const saw_table_load_options *o)
     const double *ax[SAW_TABLE_NAXES] = {t->ax[0], t->ax[1], t->ax[2], t->ax[3]};
     if ((rc = saw_table_check_grid(L->path, t->n, ax, &c, err)) != SAW_OK)
         return rc;
-    index_axes(t);
-    if ((rc = load_grid_data(L)) != SAW_OK)
+    if ((rc = index_axes(L)) != SAW_OK || (rc = load_grid_data(L)) != SAW_OK)
         return rc;
 
     /* Corner offsets: constant strides of the node-major layout. An axis with a single
@@ -1608,14 +1623,23 @@ static inline __attribute__((always_inline)) int bracket(const axis_info *ax, do
     return lo;
 }
 
-/* The 16-corner weighted sum over all outputs, one kernel per vector width (GCC vector
- * extensions): a record of 18 doubles is 8 + 8 + 2 (AVX-512: one zmm per 8) or
- * 4 + 4 + 4 + 4 + 2 (AVX2 / SSE2). The corners are summed into two independent partial sums
- * (even and odd corners) held in named variables, so they stay in registers and the adds do
- * not form one 16-long dependency chain; they are combined in a fixed order. Multiply-adds
- * are fused where the ISA has FMA (fp-contract in the instances below): results then differ
- * between ISAs by rounding only, and stay exact at the nodes (weights 0 and 1). */
+/* The 16-corner sum, one kernel per vector width (GCC vector extensions), factorised along
+ * the corner bits: with corner q = 4h + l (h: its tef and lef bits, l: its alpha and speed
+ * bits) the weight is w_q = hi[h] lo[l], so
+ *   f = sum_h hi[h] S_h,   S_h = sum_l lo[l] f(corner 4h + l),
+ * and every sum of four is formed as (a0 y0 + a1 y1) + (a2 y2 + a3 y3). From the fractions
+ * the chain is then two such sums (multiply, multiply-add, add: ~10 cycles each) instead
+ * of the 16 products w_q and 8 dependent multiply-adds, and 8 factors are broadcast
+ * instead of 16 weights formed, stored and reloaded (the inner sums only need alpha's and
+ * speed's fractions, so they start before tef's and lef's are known). A record of 18
+ * doubles is summed as 8 + 4 (AVX-512) or 4 + 4 + 4 (AVX2) or six 2-wide vectors (SSE2)
+ * when the derived columns 12..17 are formed afterwards (derive_columns overwrites them:
+ * summing them was a third of the work), all 18 otherwise. Multiply-adds are fused where
+ * the ISA has FMA (fp-contract in the instances below): results then differ between ISAs
+ * by rounding only. At a node every factor is 0 or 1 (fractions exactly 0 or 1, see
+ * locate), so each sum of four is one stored value plus zeros: exact. */
 _Static_assert(SAW_TABLE_NOUT == 18, "the kernels handle records of 18 doubles");
+_Static_assert(SAW_T_CL_P == 17 && SAW_T_L_DTEF == 12, "derived columns are 12..17");
 typedef double v8d __attribute__((vector_size(64)));
 typedef double v4d __attribute__((vector_size(32)));
 typedef double v2d __attribute__((vector_size(16)));
@@ -1624,119 +1648,119 @@ typedef double v2d __attribute__((vector_size(16)));
 #define LD(v, p) memcpy(&(v), (p), sizeof(v))
 #define ST(p, v) memcpy((p), &(v), sizeof(v))
 
-#define CORNER_SUM_8(base, off, w, out)                                                            \
+/* (a0 y0 + a1 y1) + (a2 y2 + a3 y3), a scalar factor times a vector each. */
+#define SUM4(a, y0, y1, y2, y3) (((a)[0] * (y0) + (a)[1] * (y1)) + ((a)[2] * (y2) + (a)[3] * (y3)))
+
+/* The inner sum S over the four (alpha, speed) corners whose first record is at p. */
+#define SUM_INNER(T, p, o, lo, s)                                                                  \
     do {                                                                                           \
-        v8d e0, e1, o0, o1, x0, x1;                                                                \
-        v2d e2, o2, x2;                                                                            \
-        const double *r_ = (base) + (off)[0];                                                      \
-        LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                               \
-        e0 = (w)[0] * x0, e1 = (w)[0] * x1, e2 = (w)[0] * x2;                                      \
-        r_ = (base) + (off)[1];                                                                    \
-        LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                               \
-        o0 = (w)[1] * x0, o1 = (w)[1] * x1, o2 = (w)[1] * x2;                                      \
-        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2)                                 \
-        {                                                                                          \
-            r_ = (base) + (off)[c_];                                                               \
-            LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                           \
-            e0 += (w)[c_] * x0, e1 += (w)[c_] * x1, e2 += (w)[c_] * x2;                            \
-            r_ = (base) + (off)[c_ + 1];                                                           \
-            LD(x0, r_), LD(x1, r_ + 8), LD(x2, r_ + 16);                                           \
-            o0 += (w)[c_ + 1] * x0, o1 += (w)[c_ + 1] * x1, o2 += (w)[c_ + 1] * x2;                \
-        }                                                                                          \
-        e0 += o0, e1 += o1, e2 += o2;                                                              \
-        ST((out), e0), ST((out) + 8, e1), ST((out) + 16, e2);                                      \
+        T y0_, y1_, y2_, y3_;                                                                      \
+        LD(y0_, (p)), LD(y1_, (p) + (o)[1]), LD(y2_, (p) + (o)[2]), LD(y3_, (p) + (o)[3]);         \
+        s = SUM4(lo, y0_, y1_, y2_, y3_);                                                          \
     } while (0)
 
-#define CORNER_SUM_4(base, off, w, out)                                                            \
+/* Outputs j .. j + width(T) - 1 of the cell whose first record is base, into out + dst;
+ * o: the corner offsets (off or pair_off). */
+#define CORNER_COL(T, base, o, j, lo, hi, out, dst)                                                \
     do {                                                                                           \
-        v4d e0, e1, e2, e3, o0, o1, o2, o3, x0, x1, x2, x3;                                        \
-        v2d e4, o4, x4;                                                                            \
-        const double *r_ = (base) + (off)[0];                                                      \
-        LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);              \
-        e0 = (w)[0] * x0, e1 = (w)[0] * x1, e2 = (w)[0] * x2, e3 = (w)[0] * x3;                    \
-        e4 = (w)[0] * x4;                                                                          \
-        r_ = (base) + (off)[1];                                                                    \
-        LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);              \
-        o0 = (w)[1] * x0, o1 = (w)[1] * x1, o2 = (w)[1] * x2, o3 = (w)[1] * x3;                    \
-        o4 = (w)[1] * x4;                                                                          \
-        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2)                                 \
-        {                                                                                          \
-            double we = (w)[c_], wo = (w)[c_ + 1];                                                 \
-            r_ = (base) + (off)[c_];                                                               \
-            LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);          \
-            e0 += we * x0, e1 += we * x1, e2 += we * x2, e3 += we * x3, e4 += we * x4;             \
-            r_ = (base) + (off)[c_ + 1];                                                           \
-            LD(x0, r_), LD(x1, r_ + 4), LD(x2, r_ + 8), LD(x3, r_ + 12), LD(x4, r_ + 16);          \
-            o0 += wo * x0, o1 += wo * x1, o2 += wo * x2, o3 += wo * x3, o4 += wo * x4;             \
-        }                                                                                          \
-        e0 += o0, e1 += o1, e2 += o2, e3 += o3, e4 += o4;                                          \
-        ST((out), e0), ST((out) + 4, e1), ST((out) + 8, e2), ST((out) + 12, e3);                   \
-        ST((out) + 16, e4);                                                                        \
+        const double *p_ = (base) + (j);                                                           \
+        T s0_, s1_, s2_, s3_, f_;                                                                  \
+        SUM_INNER(T, p_, o, lo, s0_);                                                              \
+        SUM_INNER(T, p_ + (o)[4], o, lo, s1_);                                                     \
+        SUM_INNER(T, p_ + (o)[8], o, lo, s2_);                                                     \
+        SUM_INNER(T, p_ + (o)[12], o, lo, s3_);                                                    \
+        f_ = SUM4(hi, s0_, s1_, s2_, s3_);                                                         \
+        ST((out) + (dst), f_);                                                                     \
     } while (0)
 
-/* The corner sums of saw_table_interp_pair over the compact records (8 outputs, one 8-wide
- * or two 4-wide vectors per corner): per output, the same operations as CORNER_SUM_8 and
- * CORNER_SUM_4 make on it (two partial sums, the even and odd corners, multiply-adds fused
- * the same way, combined at the end), so the same bits; the results are put back at the
- * outputs' places in out. */
+#define CORNER_SUM_8(base, o, lo, hi, out, all)                                                    \
+    do {                                                                                           \
+        CORNER_COL(v8d, base, o, 0, lo, hi, out, 0);                                               \
+        if (all) {                                                                                 \
+            CORNER_COL(v8d, base, o, 8, lo, hi, out, 8);                                           \
+            CORNER_COL(v2d, base, o, 16, lo, hi, out, 16);                                         \
+        } else {                                                                                   \
+            CORNER_COL(v4d, base, o, 8, lo, hi, out, 8);                                           \
+        }                                                                                          \
+    } while (0)
+
+#define CORNER_SUM_4(base, o, lo, hi, out, all)                                                    \
+    do {                                                                                           \
+        CORNER_COL(v4d, base, o, 0, lo, hi, out, 0);                                               \
+        CORNER_COL(v4d, base, o, 4, lo, hi, out, 4);                                               \
+        CORNER_COL(v4d, base, o, 8, lo, hi, out, 8);                                               \
+        if (all) {                                                                                 \
+            CORNER_COL(v4d, base, o, 12, lo, hi, out, 12);                                         \
+            CORNER_COL(v2d, base, o, 16, lo, hi, out, 16);                                         \
+        }                                                                                          \
+    } while (0)
+
+#define CORNER_SUM_2(base, o, lo, hi, out, all)                                                    \
+    do {                                                                                           \
+        _Pragma("GCC unroll 6") for (int j_ = 0; j_ < 12; j_ += 2)                                 \
+            CORNER_COL(v2d, base, o, j_, lo, hi, out, j_);                                         \
+        if (all) {                                                                                 \
+            _Pragma("GCC unroll 3") for (int j_ = 12; j_ < 18; j_ += 2)                            \
+                CORNER_COL(v2d, base, o, j_, lo, hi, out, j_);                                     \
+        }                                                                                          \
+    } while (0)
+
+/* The corner sums of saw_table_interp_pair over the compact records (8 outputs): per
+ * output, the same operations as the kernels above make on it (only the vector width
+ * differs), so the same bits; the results are put back at the outputs' places in out. */
 #define PAIR_SCATTER(r, out)                                                                       \
     do {                                                                                           \
         _Pragma("GCC unroll 8") for (int j_ = 0; j_ < SAW_TABLE_NPAIR;                             \
                                      j_++)(out)[pair_columns[j_]] = (r)[j_];                       \
     } while (0)
 
-#define CORNER_SUM_8_PAIR(base, off, w, out)                                                       \
+#define CORNER_SUM_8_PAIR(base, o, lo, hi, out)                                                    \
     do {                                                                                           \
-        v8d e0, o0, x0;                                                                            \
         double r_[SAW_TABLE_NPAIR];                                                                \
-        LD(x0, (base) + (off)[0]);                                                                 \
-        e0 = (w)[0] * x0;                                                                          \
-        LD(x0, (base) + (off)[1]);                                                                 \
-        o0 = (w)[1] * x0;                                                                          \
-        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2)                                 \
-        {                                                                                          \
-            LD(x0, (base) + (off)[c_]);                                                            \
-            e0 += (w)[c_] * x0;                                                                    \
-            LD(x0, (base) + (off)[c_ + 1]);                                                        \
-            o0 += (w)[c_ + 1] * x0;                                                                \
-        }                                                                                          \
-        e0 += o0;                                                                                  \
-        ST(r_, e0);                                                                                \
+        CORNER_COL(v8d, base, o, 0, lo, hi, r_, 0);                                                \
         PAIR_SCATTER(r_, out);                                                                     \
     } while (0)
 
-#define CORNER_SUM_4_PAIR(base, off, w, out)                                                       \
+#define CORNER_SUM_4_PAIR(base, o, lo, hi, out)                                                    \
     do {                                                                                           \
-        v4d e0, e1, o0, o1, x0, x1;                                                                \
         double r_[SAW_TABLE_NPAIR];                                                                \
-        const double *p_ = (base) + (off)[0];                                                      \
-        LD(x0, p_), LD(x1, p_ + 4);                                                                \
-        e0 = (w)[0] * x0, e1 = (w)[0] * x1;                                                        \
-        p_ = (base) + (off)[1];                                                                    \
-        LD(x0, p_), LD(x1, p_ + 4);                                                                \
-        o0 = (w)[1] * x0, o1 = (w)[1] * x1;                                                        \
-        _Pragma("GCC unroll 8") for (int c_ = 2; c_ < 16; c_ += 2)                                 \
-        {                                                                                          \
-            double we = (w)[c_], wo = (w)[c_ + 1];                                                 \
-            p_ = (base) + (off)[c_];                                                               \
-            LD(x0, p_), LD(x1, p_ + 4);                                                            \
-            e0 += we * x0, e1 += we * x1;                                                          \
-            p_ = (base) + (off)[c_ + 1];                                                           \
-            LD(x0, p_), LD(x1, p_ + 4);                                                            \
-            o0 += wo * x0, o1 += wo * x1;                                                          \
-        }                                                                                          \
-        e0 += o0, e1 += o1;                                                                        \
-        ST(r_, e0), ST(r_ + 4, e1);                                                                \
+        CORNER_COL(v4d, base, o, 0, lo, hi, r_, 0);                                                \
+        CORNER_COL(v4d, base, o, 4, lo, hi, r_, 4);                                                \
         PAIR_SCATTER(r_, out);                                                                     \
     } while (0)
+
+#define CORNER_SUM_2_PAIR(base, o, lo, hi, out)                                                    \
+    do {                                                                                           \
+        double r_[SAW_TABLE_NPAIR];                                                                \
+        _Pragma("GCC unroll 4") for (int j_ = 0; j_ < 8; j_ += 2)                                  \
+            CORNER_COL(v2d, base, o, j_, lo, hi, r_, j_);                                          \
+        PAIR_SCATTER(r_, out);                                                                     \
+    } while (0)
+
+/* The position t in [0, 1] of x in cell i (v[i] <= x <= v[i+1]): (x - v[i]) times the
+ * cell's stored reciprocal width, a multiply where a division was (13 cycles of latency
+ * and of the divider on the chain of every query). At the lower node x - v[i] = 0: t = 0
+ * exactly; at the upper node (only the last cell reaches it) the product may miss 1 by an
+ * ulp, so t = 1 is taken there: a query on a node still gets weights 0 and 1 and returns
+ * the node's values bit for bit. Elsewhere t is within an ulp or so of the quotient. A
+ * single-point axis has t = 0 (rinv 0). */
+static inline __attribute__((always_inline)) double cell_fraction(const axis_info *ax, int i,
+                                                                  double x)
+{
+    if (ax->n < 2)
+        return 0.0;
+    const double t = (x - ax->v[i]) * ax->rinv[i];
+    return x == ax->v[i + 1] ? 1.0 : t;
+}
 
 /* Everything of a query but the corner sum: range test, clamping, brackets, weights. Fills
- * w (16 weights) and returns the offset of the cell's first record, or a negative status
- * (SAW_E_DOMAIN, out set to NaN). *flags gets the clamp bits. */
+ * the weight factors hi (tef, lef) and lo (alpha, speed) and returns the index of the
+ * cell's first node, or a negative status (SAW_E_DOMAIN, out set to NaN). *flags gets the
+ * clamp bits. */
 static inline __attribute__((always_inline)) long locate(const saw_table *t, saw_table_cursor *c,
                                                          const double x[SAW_TABLE_NAXES],
-                                                         double out[SAW_TABLE_NOUT], double w[16],
-                                                         int *flags, double *speed, double *lo_out)
+                                                         double out[SAW_TABLE_NOUT], double hi[4],
+                                                         double lo[4], int *flags, double *speed)
 {
     int cell[SAW_TABLE_NAXES];
     double tt[SAW_TABLE_NAXES];
@@ -1766,47 +1790,35 @@ static inline __attribute__((always_inline)) long locate(const saw_table *t, saw
             c->clamped[a]++;
         }
     }
-    v4d num, den;
 #pragma GCC unroll 4
     for (int a = 0; a < SAW_TABLE_NAXES; a++) {
         const axis_info *ax = &t->ai[a];
         const int i = bracket(ax, xc[a], c->cell[a]);
         cell[a] = i;
-        const int two = ax->n > 1; /* a single-point axis has t = 0 */
-        num[a] = two ? xc[a] - ax->v[i] : 0.0;
-        den[a] = two ? ax->v[i + 1] - ax->v[i] : 1.0;
+        tt[a] = cell_fraction(ax, i, xc[a]);
     }
-    /* Division, not a stored reciprocal: t = 1 exactly at the upper node, so a query on a
-     * node returns the node's values exactly. One vector division for the four axes. */
-    const v4d tv = num / den;
-    memcpy(tt, &tv, sizeof tt);
 #pragma GCC unroll 4
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
         c->cell[a] = cell[a];
     c->queries++;
     *speed = xc[SAW_AX_SPEED];
     /* Weights w[q] = prod over axes of (bit ? t : 1 - t), bit 3 tef .. bit 0 speed, as the
-     * product of a (tef, lef) factor and an (alpha, speed) factor. */
+     * product of a (tef, lef) factor hi[q >> 2] and an (alpha, speed) factor lo[q & 3]. */
     const double ut = 1.0 - tt[0], ul = 1.0 - tt[1], ua = 1.0 - tt[2], uv = 1.0 - tt[3];
-    const double hi[4] = {ut * ul, ut * tt[1], tt[0] * ul, tt[0] * tt[1]};
-    const double lo[4] = {ua * uv, ua * tt[3], tt[2] * uv, tt[2] * tt[3]};
-    if (lo_out) /* the (alpha, speed) factors, for a second query at the same alpha and V */
-        memcpy(lo_out, lo, sizeof lo);
-#pragma GCC unroll 16
-    for (int q = 0; q < 16; q++)
-        w[q] = hi[q >> 2] * lo[q & 3];
-    return (long)(node_index(t, cell[0], cell[1], cell[2], cell[3]) * SAW_TABLE_NOUT);
+    hi[0] = ut * ul, hi[1] = ut * tt[1], hi[2] = tt[0] * ul, hi[3] = tt[0] * tt[1];
+    lo[0] = ua * uv, lo[1] = ua * tt[3], lo[2] = tt[2] * uv, lo[3] = tt[2] * tt[3];
+    return (long)node_index(t, cell[0], cell[1], cell[2], cell[3]);
 }
 
 /* locate for a second query x that has the first one's alpha and speed (bitwise) and the
- * same refusal policy, the first one located (flags f0, weights w0): only tef and lef are
- * tested, clamped and bracketed; alpha and speed take the first query's clamps, cells and
- * fractions, which locate would compute again from the same values. The cursor ends as
- * after locate(t, c, x, ...). */
+ * same refusal policy, the first one located (cursor c0, flags f0): only tef and lef are
+ * tested, clamped and bracketed, and only the (tef, lef) factors hi formed; alpha and speed
+ * take the first query's clamps, cells and (alpha, speed) factors lo, which locate would
+ * compute again from the same values. The cursor ends as after locate(t, c, x, ...). */
 static inline __attribute__((always_inline)) long
 locate_second(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
-              double out[SAW_TABLE_NOUT], double w[16], int *flags, const saw_table_cursor *c0,
-              int f0, const double lo[4])
+              double out[SAW_TABLE_NOUT], double hi[4], int *flags, const saw_table_cursor *c0,
+              int f0)
 {
     int cell[2];
     double xc[2] = {x[0], x[1]};
@@ -1839,28 +1851,23 @@ locate_second(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_
             *flags |= SAW_TABLE_CLAMPED(a);
             c->clamped[a]++;
         }
-    double num[2], den[2];
+    double tt[2];
 #pragma GCC unroll 2
     for (int a = 0; a < 2; a++) {
         const axis_info *ax = &t->ai[a];
         const int i = bracket(ax, xc[a], c->cell[a]);
         cell[a] = i;
-        const int two = ax->n > 1;
-        num[a] = two ? xc[a] - ax->v[i] : 0.0;
-        den[a] = two ? ax->v[i + 1] - ax->v[i] : 1.0;
+        tt[a] = cell_fraction(ax, i, xc[a]);
     }
-    const double tt0 = num[0] / den[0], tt1 = num[1] / den[1];
+    const double tt0 = tt[0], tt1 = tt[1];
     c->cell[0] = cell[0];
     c->cell[1] = cell[1];
     c->cell[2] = c0->cell[2];
     c->cell[3] = c0->cell[3];
     c->queries++;
     const double ut = 1.0 - tt0, ul = 1.0 - tt1;
-    const double hi[4] = {ut * ul, ut * tt1, tt0 * ul, tt0 * tt1};
-#pragma GCC unroll 16
-    for (int q = 0; q < 16; q++)
-        w[q] = hi[q >> 2] * lo[q & 3];
-    return (long)(node_index(t, cell[0], cell[1], c0->cell[2], c0->cell[3]) * SAW_TABLE_NOUT);
+    hi[0] = ut * ul, hi[1] = ut * tt1, hi[2] = tt0 * ul, hi[3] = tt0 * tt1;
+    return (long)node_index(t, cell[0], cell[1], c0->cell[2], c0->cell[3]);
 }
 
 /* The derived columns from the interpolated moments at the (clamped) query speed V, as
@@ -1876,15 +1883,18 @@ static inline __attribute__((always_inline)) void derive_columns(const saw_table
 {
     if (!t->derive)
         return;
+    /* The factor +-2 moved into the divisors: (2 m) / d and m / (d / 2) are the same real
+     * number, correctly rounded the same way (scaling by 2 is exact), so the same bits with
+     * one multiply less after the corner sum. The divisors depend on V only. */
     const double q = 0.5 * t->rho * V * V, qSb = q * t->S * t->b;
-    const double dL_dtef = 2.0 * out[SAW_T_DM_DTEF], dL_dlef = 2.0 * out[SAW_T_DM_DLEF];
-    const double dL_dp = -2.0 * out[SAW_T_DM_DP];
-    out[SAW_T_L_DTEF] = dL_dtef / t->Ixx;
-    out[SAW_T_L_DLEF] = dL_dlef / t->Ixx;
-    out[SAW_T_L_P] = dL_dp / t->Ixx;
-    out[SAW_T_CL_DTEF] = dL_dtef / qSb;
-    out[SAW_T_CL_DLEF] = dL_dlef / qSb;
-    out[SAW_T_CL_P] = dL_dp * (2.0 * V / t->b) / qSb;
+    const double hq = 0.5 * qSb, nhq = -0.5 * qSb;
+    const double dtef = out[SAW_T_DM_DTEF], dlef = out[SAW_T_DM_DLEF], dp = out[SAW_T_DM_DP];
+    out[SAW_T_L_DTEF] = dtef / t->half_Ixx;
+    out[SAW_T_L_DLEF] = dlef / t->half_Ixx;
+    out[SAW_T_L_P] = dp / t->nhalf_Ixx;
+    out[SAW_T_CL_DTEF] = dtef / hq;
+    out[SAW_T_CL_DLEF] = dlef / hq;
+    out[SAW_T_CL_P] = dp * (2.0 * V / t->b) / nhq;
 }
 
 static void derive_setup(saw_table *t)
@@ -1895,6 +1905,8 @@ static void derive_setup(saw_table *t)
     t->Ixx = saw_table_attr_num(t, "Ixx_kgm2");
     t->derive = t->rho > 0 && t->S > 0 && t->b > 0 && t->Ixx > 0 && isfinite(t->rho) &&
                 isfinite(t->S) && isfinite(t->b) && isfinite(t->Ixx);
+    t->half_Ixx = 0.5 * t->Ixx;
+    t->nhalf_Ixx = -0.5 * t->Ixx;
 }
 
 static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, const double *out,
@@ -1911,76 +1923,82 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
  * No SLP vectorisation in them: it turned the four scalar reads of x[] into one 32-byte
  * load, which cannot be store-forwarded from the caller's four scalar stores of x just
  * before the call (the usual case): a stall that doubled the cost of locate(). The corner
- * sums use explicit vector types and are unaffected. Contraction to FMA: ~15 % faster. */
+ * sums use explicit vector types and are unaffected. Contraction to FMA: ~15 % faster.
+ * The x86 targets name FMA with AVX2 and AVX-512F (GCC implies it with neither): without
+ * it the AVX2 instance fused nothing and the AVX-512 one only its 8-wide operations, so the
+ * 4- and 2-wide parts of a record rounded unlike the pair kernel's 8-wide ones. */
 #if defined(__GNUC__) && !defined(__clang__)
 #define INTERP_ATTR __attribute__((optimize("no-tree-slp-vectorize", "fp-contract=fast")))
 #else
 #define INTERP_ATTR
 #endif
 #define INTERP_BODY(KERNEL)                                                                        \
-    double w[16], speed;                                                                           \
+    double hi[4], lo[4], speed;                                                                    \
     int flags;                                                                                     \
-    long base = locate(t, c, x, out, w, &flags, &speed, NULL);                                     \
-    if (base < 0)                                                                                  \
-        return (int)base;                                                                          \
-    KERNEL(t->data + base, t->off, w, out);                                                        \
+    long node = locate(t, c, x, out, hi, lo, &flags, &speed);                                      \
+    if (node < 0)                                                                                  \
+        return (int)node;                                                                          \
+    KERNEL(t->data + node * SAW_TABLE_NOUT, t->off, lo, hi, out, !t->derive);                      \
     derive_columns(t, speed, out);                                                                 \
     return finish(c, out, flags)
 
 /* Two queries, the second sharing the first one's alpha and speed when it can (the same
  * values and refusal policy, the first one not refused); the pair columns only. */
 #define INTERP_PAIR_BODY(KERNEL)                                                                   \
-    double w0[16], w1[16], lo[4], sp;                                                              \
+    double hi0[4], hi1[4], lo0[4], lo1[4], sp;                                                     \
+    const double *lo1p = lo1;                                                                      \
     int f0, f1;                                                                                    \
-    long b0 = locate(t, c[0], x[0], out[0], w0, &f0, &sp, lo);                                     \
-    long b1;                                                                                       \
-    if (b0 >= 0 && c[0]->refuse == c[1]->refuse &&                                                 \
-        !memcmp(&x[0][SAW_AX_ALPHA], &x[1][SAW_AX_ALPHA], 2 * sizeof(double)))                     \
-        b1 = locate_second(t, c[1], x[1], out[1], w1, &f1, c[0], f0, lo);                          \
-    else                                                                                           \
-        b1 = locate(t, c[1], x[1], out[1], w1, &f1, &sp, NULL);                                    \
-    if (b0 >= 0)                                                                                   \
-        KERNEL(t->pair_data + b0 / SAW_TABLE_NOUT * SAW_TABLE_NPAIR, t->pair_off, w0, out[0]);     \
-    if (b1 >= 0)                                                                                   \
-        KERNEL(t->pair_data + b1 / SAW_TABLE_NOUT * SAW_TABLE_NPAIR, t->pair_off, w1, out[1]);     \
-    rc[0] = b0 >= 0 ? finish(c[0], out[0], f0) : (int)b0;                                          \
-    rc[1] = b1 >= 0 ? finish(c[1], out[1], f1) : (int)b1
+    long n0 = locate(t, c[0], x[0], out[0], hi0, lo0, &f0, &sp);                                   \
+    long n1;                                                                                       \
+    if (n0 >= 0 && c[0]->refuse == c[1]->refuse &&                                                 \
+        !memcmp(&x[0][SAW_AX_ALPHA], &x[1][SAW_AX_ALPHA], 2 * sizeof(double))) {                   \
+        n1 = locate_second(t, c[1], x[1], out[1], hi1, &f1, c[0], f0);                             \
+        lo1p = lo0;                                                                                \
+    } else {                                                                                       \
+        n1 = locate(t, c[1], x[1], out[1], hi1, lo1, &f1, &sp);                                    \
+    }                                                                                              \
+    if (n0 >= 0)                                                                                   \
+        KERNEL(t->pair_data + n0 * SAW_TABLE_NPAIR, t->pair_off, lo0, hi0, out[0]);                \
+    if (n1 >= 0)                                                                                   \
+        KERNEL(t->pair_data + n1 * SAW_TABLE_NPAIR, t->pair_off, lo1p, hi1, out[1]);               \
+    rc[0] = n0 >= 0 ? finish(c[0], out[0], f0) : (int)n0;                                          \
+    rc[1] = n1 >= 0 ? finish(c[1], out[1], f1) : (int)n1
 
 INTERP_ATTR static int interp_generic(const saw_table *t, saw_table_cursor *c, const double *x,
                                       double *out)
 {
-    INTERP_BODY(CORNER_SUM_4);
+    INTERP_BODY(CORNER_SUM_2);
 }
 
 INTERP_ATTR static void interp_pair_generic(const saw_table *t, saw_table_cursor *const *c,
                                             const double (*x)[SAW_TABLE_NAXES],
                                             double (*out)[SAW_TABLE_NOUT], int *rc)
 {
-    INTERP_PAIR_BODY(CORNER_SUM_4_PAIR);
+    INTERP_PAIR_BODY(CORNER_SUM_2_PAIR);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define SAW_TABLE_X86 1
-INTERP_ATTR __attribute__((target("avx2"))) static int
+INTERP_ATTR __attribute__((target("avx2,fma"))) static int
 interp_avx2(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
 {
     INTERP_BODY(CORNER_SUM_4);
 }
 
-INTERP_ATTR __attribute__((target("avx512f"))) static int
+INTERP_ATTR __attribute__((target("avx512f,fma"))) static int
 interp_avx512(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
 {
     INTERP_BODY(CORNER_SUM_8);
 }
 
-INTERP_ATTR __attribute__((target("avx2"))) static void
+INTERP_ATTR __attribute__((target("avx2,fma"))) static void
 interp_pair_avx2(const saw_table *t, saw_table_cursor *const *c, const double (*x)[SAW_TABLE_NAXES],
                  double (*out)[SAW_TABLE_NOUT], int *rc)
 {
     INTERP_PAIR_BODY(CORNER_SUM_4_PAIR);
 }
 
-INTERP_ATTR __attribute__((target("avx512f"))) static void
+INTERP_ATTR __attribute__((target("avx512f,fma"))) static void
 interp_pair_avx512(const saw_table *t, saw_table_cursor *const *c,
                    const double (*x)[SAW_TABLE_NAXES], double (*out)[SAW_TABLE_NOUT], int *rc)
 {
@@ -1995,11 +2013,11 @@ static void pick_kernel(saw_table *t)
     t->kernel_name = "sse2";
 #ifdef SAW_TABLE_X86
     __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx512f")) {
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("fma")) {
         t->interp = interp_avx512;
         t->interp_pair = interp_pair_avx512;
         t->kernel_name = "avx512f";
-    } else if (__builtin_cpu_supports("avx2")) {
+    } else if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
         t->interp = interp_avx2;
         t->interp_pair = interp_pair_avx2;
         t->kernel_name = "avx2";
@@ -2035,13 +2053,14 @@ int saw_table_set_kernel(saw_table *t, const char *name, saw_error *err)
     }
 #ifdef SAW_TABLE_X86
     __builtin_cpu_init();
-    if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2")) {
+    if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
         t->interp = interp_avx2;
         t->interp_pair = interp_pair_avx2;
         t->kernel_name = "avx2";
         return SAW_OK;
     }
-    if (!strcmp(name, "avx512f") && __builtin_cpu_supports("avx512f")) {
+    if (!strcmp(name, "avx512f") && __builtin_cpu_supports("avx512f") &&
+        __builtin_cpu_supports("fma")) {
         t->interp = interp_avx512;
         t->interp_pair = interp_pair_avx512;
         t->kernel_name = "avx512f";
