@@ -133,7 +133,7 @@ typedef struct attr {
 
 /* What the interpolation needs of one axis, packed together (one cache line per axis). */
 typedef struct axis_info {
-    const double *v;    /* breakpoints (= the table's ax[a]) */
+    const double *v;    /* breakpoints, then +inf (a copy of the table's ax[a]) */
     const double *rinv; /* rinv[i] = 1 / (v[i+1] - v[i]) per cell (see cell_fraction) */
     double lo, hi;      /* first and last breakpoint */
     double inv_h;       /* 1 / step if uniform */
@@ -146,7 +146,8 @@ struct saw_table {
     axis_info ai[SAW_TABLE_NAXES]; /* per-axis interpolation data */
     int n[SAW_TABLE_NAXES];        /* breakpoints per axis */
     double *ax[SAW_TABLE_NAXES];   /* breakpoints */
-    double *rinv;                  /* every axis's cell reciprocals (axis_info.rinv) */
+    double *rinv;                  /* every axis's cell reciprocals and breakpoint copies
+                                      (axis_info.rinv, axis_info.v) */
     int uniform[SAW_TABLE_NAXES];  /* 1 if equally spaced (to round-off) */
     double x0[SAW_TABLE_NAXES];    /* first breakpoint */
     double inv_h[SAW_TABLE_NAXES]; /* 1 / uniform step */
@@ -1203,7 +1204,7 @@ static int index_axes(loader *L)
     saw_table *t = L->t;
     size_t cells = 0;
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
-        cells += (size_t)(t->n[a] > 1 ? t->n[a] - 1 : 1);
+        cells += (size_t)(t->n[a] > 1 ? t->n[a] - 1 : 1) + (size_t)t->n[a] + 1;
     t->rinv = malloc(cells * sizeof(double));
     if (!t->rinv)
         return saw_error_set(L->err, SAW_E_NOMEM, "%s: out of memory", L->path);
@@ -1216,8 +1217,14 @@ static int index_axes(loader *L)
         t->ncell[a] = n > 1 ? n - 1 : 1;
         for (int i = 0; i < t->ncell[a]; i++)
             r[i] = n > 1 ? 1.0 / (v[i + 1] - v[i]) : 0.0;
-        t->ai[a] = (axis_info){v, r, v[0], v[n - 1], t->inv_h[a], n, t->ncell[a], t->uniform[a]};
-        r += t->ncell[a];
+        /* The breakpoints padded with +inf: a single-point axis then has the one cell
+         * [v[0], inf) of reciprocal 0, so bracket and cell_fraction need no test of n
+         * (t = 0 there, as the clamped x is v[0]). */
+        double *vp = r + t->ncell[a];
+        memcpy(vp, v, (size_t)n * sizeof(double));
+        vp[n] = INFINITY;
+        t->ai[a] = (axis_info){vp, r, v[0], v[n - 1], t->inv_h[a], n, t->ncell[a], t->uniform[a]};
+        r = vp + n + 1;
     }
     return SAW_OK;
 }
@@ -1585,12 +1592,16 @@ void saw_table_cursor_init(saw_table_cursor *c, int refuse)
 }
 
 /* Bracket x (already inside [lo, hi]) on one axis: the cell i with v[i] <= x < v[i+1]
- * (the last cell for x = hi). Uniform axes: O(1) from the step, then one correction for
- * round-off; others: the remembered cell, its neighbours, else bisection. */
+ * (the last cell for x = hi). First the remembered cell (along a trajectory the usual
+ * answer: two compares); else uniform axes: O(1) from the step, then one correction for
+ * round-off; others: the remembered cell's neighbours, else bisection. The answer does not
+ * depend on the remembered cell. */
 static inline __attribute__((always_inline)) int bracket(const axis_info *ax, double x, int last)
 {
     const double *v = ax->v;
     const int nc = ax->ncell;
+    if ((unsigned)last < (unsigned)nc && x >= v[last] && x < v[last + 1])
+        return last;
     int i;
     if (ax->n < 2)
         return 0;
@@ -1651,57 +1662,68 @@ typedef double v2d __attribute__((vector_size(16)));
 /* (a0 y0 + a1 y1) + (a2 y2 + a3 y3), a scalar factor times a vector each. */
 #define SUM4(a, y0, y1, y2, y3) (((a)[0] * (y0) + (a)[1] * (y1)) + ((a)[2] * (y2) + (a)[3] * (y3)))
 
-/* The inner sum S over the four (alpha, speed) corners whose first record is at p. */
-#define SUM_INNER(T, p, o, lo, s)                                                                  \
+/* The cell's four (tef, lef) corner pointers and three (alpha, speed) corner offsets, read
+ * once into locals: the stores of the results (memcpy) may alias the table, so offsets
+ * read through o after one would be read again. Every record address is then a pointer
+ * plus an offset plus a constant: one addressing mode, no address arithmetic. */
+#define CORNER_SETUP(base, o)                                                                      \
+    const long o1_ = (o)[1], o2_ = (o)[2], o3_ = (o)[3];                                           \
+    const double *const q0_ = (base), *const q1_ = q0_ + (o)[4], *const q2_ = q0_ + (o)[8],        \
+                        *const q3_ = q0_ + (o)[12]
+
+/* The inner sum S over the four (alpha, speed) corners of outputs j.. at q. */
+#define SUM_INNER(T, q, j, lo, s)                                                                  \
     do {                                                                                           \
         T y0_, y1_, y2_, y3_;                                                                      \
-        LD(y0_, (p)), LD(y1_, (p) + (o)[1]), LD(y2_, (p) + (o)[2]), LD(y3_, (p) + (o)[3]);         \
+        LD(y0_, (q) + (j)), LD(y1_, (q) + o1_ + (j)), LD(y2_, (q) + o2_ + (j));                    \
+        LD(y3_, (q) + o3_ + (j));                                                                  \
         s = SUM4(lo, y0_, y1_, y2_, y3_);                                                          \
     } while (0)
 
-/* Outputs j .. j + width(T) - 1 of the cell whose first record is base, into out + dst;
- * o: the corner offsets (off or pair_off). */
-#define CORNER_COL(T, base, o, j, lo, hi, out, dst)                                                \
+/* Outputs j .. j + width(T) - 1 of the cell set up by CORNER_SETUP, into out + dst. */
+#define CORNER_COL(T, j, lo, hi, out, dst)                                                         \
     do {                                                                                           \
-        const double *p_ = (base) + (j);                                                           \
         T s0_, s1_, s2_, s3_, f_;                                                                  \
-        SUM_INNER(T, p_, o, lo, s0_);                                                              \
-        SUM_INNER(T, p_ + (o)[4], o, lo, s1_);                                                     \
-        SUM_INNER(T, p_ + (o)[8], o, lo, s2_);                                                     \
-        SUM_INNER(T, p_ + (o)[12], o, lo, s3_);                                                    \
+        SUM_INNER(T, q0_, j, lo, s0_);                                                             \
+        SUM_INNER(T, q1_, j, lo, s1_);                                                             \
+        SUM_INNER(T, q2_, j, lo, s2_);                                                             \
+        SUM_INNER(T, q3_, j, lo, s3_);                                                             \
         f_ = SUM4(hi, s0_, s1_, s2_, s3_);                                                         \
         ST((out) + (dst), f_);                                                                     \
     } while (0)
 
 #define CORNER_SUM_8(base, o, lo, hi, out, all)                                                    \
     do {                                                                                           \
-        CORNER_COL(v8d, base, o, 0, lo, hi, out, 0);                                               \
+        CORNER_SETUP(base, o);                                                                     \
+        CORNER_COL(v8d, 0, lo, hi, out, 0);                                                        \
         if (all) {                                                                                 \
-            CORNER_COL(v8d, base, o, 8, lo, hi, out, 8);                                           \
-            CORNER_COL(v2d, base, o, 16, lo, hi, out, 16);                                         \
+            CORNER_COL(v8d, 8, lo, hi, out, 8);                                                    \
+            CORNER_COL(v2d, 16, lo, hi, out, 16);                                                  \
         } else {                                                                                   \
-            CORNER_COL(v4d, base, o, 8, lo, hi, out, 8);                                           \
+            CORNER_COL(v4d, 8, lo, hi, out, 8);                                                    \
         }                                                                                          \
     } while (0)
 
 #define CORNER_SUM_4(base, o, lo, hi, out, all)                                                    \
     do {                                                                                           \
-        CORNER_COL(v4d, base, o, 0, lo, hi, out, 0);                                               \
-        CORNER_COL(v4d, base, o, 4, lo, hi, out, 4);                                               \
-        CORNER_COL(v4d, base, o, 8, lo, hi, out, 8);                                               \
+        CORNER_SETUP(base, o);                                                                     \
+        CORNER_COL(v4d, 0, lo, hi, out, 0);                                                        \
+        CORNER_COL(v4d, 4, lo, hi, out, 4);                                                        \
+        CORNER_COL(v4d, 8, lo, hi, out, 8);                                                        \
         if (all) {                                                                                 \
-            CORNER_COL(v4d, base, o, 12, lo, hi, out, 12);                                         \
-            CORNER_COL(v2d, base, o, 16, lo, hi, out, 16);                                         \
+            CORNER_COL(v4d, 12, lo, hi, out, 12);                                                  \
+            CORNER_COL(v2d, 16, lo, hi, out, 16);                                                  \
         }                                                                                          \
     } while (0)
 
 #define CORNER_SUM_2(base, o, lo, hi, out, all)                                                    \
     do {                                                                                           \
+        CORNER_SETUP(base, o);                                                                     \
         _Pragma("GCC unroll 6") for (int j_ = 0; j_ < 12; j_ += 2)                                 \
-            CORNER_COL(v2d, base, o, j_, lo, hi, out, j_);                                         \
+            CORNER_COL(v2d, j_, lo, hi, out, j_);                                                  \
         if (all) {                                                                                 \
             _Pragma("GCC unroll 3") for (int j_ = 12; j_ < 18; j_ += 2)                            \
-                CORNER_COL(v2d, base, o, j_, lo, hi, out, j_);                                     \
+                CORNER_COL(v2d, j_, lo, hi, out, j_);                                              \
         }                                                                                          \
     } while (0)
 
@@ -1716,24 +1738,27 @@ typedef double v2d __attribute__((vector_size(16)));
 
 #define CORNER_SUM_8_PAIR(base, o, lo, hi, out)                                                    \
     do {                                                                                           \
+        CORNER_SETUP(base, o);                                                                     \
         double r_[SAW_TABLE_NPAIR];                                                                \
-        CORNER_COL(v8d, base, o, 0, lo, hi, r_, 0);                                                \
+        CORNER_COL(v8d, 0, lo, hi, r_, 0);                                                         \
         PAIR_SCATTER(r_, out);                                                                     \
     } while (0)
 
 #define CORNER_SUM_4_PAIR(base, o, lo, hi, out)                                                    \
     do {                                                                                           \
+        CORNER_SETUP(base, o);                                                                     \
         double r_[SAW_TABLE_NPAIR];                                                                \
-        CORNER_COL(v4d, base, o, 0, lo, hi, r_, 0);                                                \
-        CORNER_COL(v4d, base, o, 4, lo, hi, r_, 4);                                                \
+        CORNER_COL(v4d, 0, lo, hi, r_, 0);                                                         \
+        CORNER_COL(v4d, 4, lo, hi, r_, 4);                                                         \
         PAIR_SCATTER(r_, out);                                                                     \
     } while (0)
 
 #define CORNER_SUM_2_PAIR(base, o, lo, hi, out)                                                    \
     do {                                                                                           \
+        CORNER_SETUP(base, o);                                                                     \
         double r_[SAW_TABLE_NPAIR];                                                                \
         _Pragma("GCC unroll 4") for (int j_ = 0; j_ < 8; j_ += 2)                                  \
-            CORNER_COL(v2d, base, o, j_, lo, hi, r_, j_);                                          \
+            CORNER_COL(v2d, j_, lo, hi, r_, j_);                                                   \
         PAIR_SCATTER(r_, out);                                                                     \
     } while (0)
 
@@ -1743,12 +1768,10 @@ typedef double v2d __attribute__((vector_size(16)));
  * exactly; at the upper node (only the last cell reaches it) the product may miss 1 by an
  * ulp, so t = 1 is taken there: a query on a node still gets weights 0 and 1 and returns
  * the node's values bit for bit. Elsewhere t is within an ulp or so of the quotient. A
- * single-point axis has t = 0 (rinv 0). */
+ * single-point axis has t = 0 (rinv 0, and v[1] = inf). */
 static inline __attribute__((always_inline)) double cell_fraction(const axis_info *ax, int i,
                                                                   double x)
 {
-    if (ax->n < 2)
-        return 0.0;
     const double t = (x - ax->v[i]) * ax->rinv[i];
     return x == ax->v[i + 1] ? 1.0 : t;
 }
