@@ -133,7 +133,7 @@ typedef struct attr {
 
 /* What the interpolation needs of one axis, packed together (one cache line per axis). */
 typedef struct axis_info {
-    const double *v;    /* breakpoints, then +inf (a copy of the table's ax[a]) */
+    const double *v;    /* breakpoints, then one more (a copy of the table's ax[a]) */
     const double *rinv; /* rinv[i] = 1 / (v[i+1] - v[i]) per cell (see cell_fraction) */
     double lo, hi;      /* first and last breakpoint */
     double inv_h;       /* 1 / step if uniform */
@@ -1217,12 +1217,12 @@ static int index_axes(loader *L)
         t->ncell[a] = n > 1 ? n - 1 : 1;
         for (int i = 0; i < t->ncell[a]; i++)
             r[i] = n > 1 ? 1.0 / (v[i + 1] - v[i]) : 0.0;
-        /* The breakpoints padded with +inf: a single-point axis then has the one cell
-         * [v[0], inf) of reciprocal 0, so bracket and cell_fraction need no test of n
-         * (t = 0 there, as the clamped x is v[0]). */
+        /* The breakpoints padded with one more: a single-point axis then has the one cell
+         * [v[0], next double) of reciprocal 0, which holds x = v[0] only, so bracket and
+         * cell_fraction need no test of n (t = 0 there). */
         double *vp = r + t->ncell[a];
         memcpy(vp, v, (size_t)n * sizeof(double));
-        vp[n] = INFINITY;
+        vp[n] = n > 1 ? INFINITY : nextafter(v[0], INFINITY);
         t->ai[a] = (axis_info){vp, r, v[0], v[n - 1], t->inv_h[a], n, t->ncell[a], t->uniform[a]};
         r = vp + n + 1;
     }
@@ -1768,7 +1768,7 @@ typedef double v2d __attribute__((vector_size(16)));
  * exactly; at the upper node (only the last cell reaches it) the product may miss 1 by an
  * ulp, so t = 1 is taken there: a query on a node still gets weights 0 and 1 and returns
  * the node's values bit for bit. Elsewhere t is within an ulp or so of the quotient. A
- * single-point axis has t = 0 (rinv 0, and v[1] = inf). */
+ * single-point axis has t = 0 (rinv 0; v[1] is the double after v[0]). */
 static inline __attribute__((always_inline)) double cell_fraction(const axis_info *ax, int i,
                                                                   double x)
 {
@@ -1788,37 +1788,57 @@ static inline __attribute__((always_inline)) long locate(const saw_table *t, saw
     int cell[SAW_TABLE_NAXES];
     double tt[SAW_TABLE_NAXES];
     double xc[SAW_TABLE_NAXES] = {x[0], x[1], x[2], x[3]};
-    /* The range test for all axes first: the common in-range case takes one branch. */
-    int inside = 1;
-#pragma GCC unroll 4
-    for (int a = 0; a < SAW_TABLE_NAXES; a++)
-        inside &= (xc[a] >= t->ai[a].lo) & (xc[a] <= t->ai[a].hi);
-    *flags = 0;
-    if (__builtin_expect(!inside, 0)) {
-        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
-            const axis_info *ax = &t->ai[a];
-            if (!(xc[a] >= ax->lo && xc[a] <= ax->hi) && (c->refuse || isnan(xc[a]))) {
-                for (int k = 0; k < SAW_TABLE_NOUT; k++)
-                    out[k] = NAN;
-                c->queries++;
-                return SAW_E_DOMAIN;
-            }
-        }
-        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
-            const axis_info *ax = &t->ai[a];
-            if (xc[a] >= ax->lo && xc[a] <= ax->hi)
-                continue;
-            xc[a] = xc[a] < ax->lo ? ax->lo : ax->hi;
-            *flags |= SAW_TABLE_CLAMPED(a);
-            c->clamped[a]++;
-        }
-    }
+    /* The remembered cells first: if x lies in them on every axis (along a trajectory the
+     * usual case), it is inside the grid and bracketed, with no range test, no search and
+     * no upper-node case (x < v[i+1]); the same cells and fractions as the general path
+     * below would find. A cell out of range (a cursor of another table) is read as 0. */
+    int hit = 1;
 #pragma GCC unroll 4
     for (int a = 0; a < SAW_TABLE_NAXES; a++) {
         const axis_info *ax = &t->ai[a];
-        const int i = bracket(ax, xc[a], c->cell[a]);
-        cell[a] = i;
-        tt[a] = cell_fraction(ax, i, xc[a]);
+        const int l = (unsigned)c->cell[a] < (unsigned)ax->ncell ? c->cell[a] : 0;
+        cell[a] = l;
+        hit = hit && xc[a] >= ax->v[l] && xc[a] < ax->v[l + 1];
+    }
+    *flags = 0;
+    if (__builtin_expect(hit, 1)) {
+#pragma GCC unroll 4
+        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+            const axis_info *ax = &t->ai[a];
+            tt[a] = (xc[a] - ax->v[cell[a]]) * ax->rinv[cell[a]];
+        }
+    } else {
+        /* The range test for all axes first: the common in-range case takes one branch. */
+        int inside = 1;
+#pragma GCC unroll 4
+        for (int a = 0; a < SAW_TABLE_NAXES; a++)
+            inside &= (xc[a] >= t->ai[a].lo) & (xc[a] <= t->ai[a].hi);
+        if (__builtin_expect(!inside, 0)) {
+            for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+                const axis_info *ax = &t->ai[a];
+                if (!(xc[a] >= ax->lo && xc[a] <= ax->hi) && (c->refuse || isnan(xc[a]))) {
+                    for (int k = 0; k < SAW_TABLE_NOUT; k++)
+                        out[k] = NAN;
+                    c->queries++;
+                    return SAW_E_DOMAIN;
+                }
+            }
+            for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+                const axis_info *ax = &t->ai[a];
+                if (xc[a] >= ax->lo && xc[a] <= ax->hi)
+                    continue;
+                xc[a] = xc[a] < ax->lo ? ax->lo : ax->hi;
+                *flags |= SAW_TABLE_CLAMPED(a);
+                c->clamped[a]++;
+            }
+        }
+#pragma GCC unroll 4
+        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+            const axis_info *ax = &t->ai[a];
+            const int i = bracket(ax, xc[a], c->cell[a]);
+            cell[a] = i;
+            tt[a] = cell_fraction(ax, i, xc[a]);
+        }
     }
 #pragma GCC unroll 4
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
