@@ -461,6 +461,47 @@ Test(table, pair_is_two_single_queries_bit_for_bit)
     saw_table_free(t);
 }
 
+/* A cursor's remembered cells are hints only: cells of another (larger) table, or any
+ * garbage, give the bits a fresh cursor gives, with every kernel, inside and at the upper
+ * edge of the grid, and the cursor then holds this table's cells. */
+Test(table, remembered_cells_are_hints_only)
+{
+    const char *p = pathf("hint.h5");
+    free(make_table(p, 1, -1, 0));
+    saw_table *t = load_ok(p, NULL);
+    saw_sweep_grid g = grid();
+    const char *names[3] = {"sse2", "avx2", "avx512f"};
+    static const int junk[][4] = {
+        {1000, -5, 7, 99999}, {-1, -1, -1, -1}, {4, 1, 5, 3}, {0x7fffffff, 3, -0x7fffffff - 1, 2}};
+    srand(23);
+    for (int n = 0; n < 3; n++) {
+        saw_error e;
+        if (saw_table_set_kernel(t, names[n], &e) != SAW_OK)
+            continue;
+        for (int q = 0; q < 400; q++) {
+            double x[4];
+            for (int a = 0; a < 4; a++)
+                x[a] = q % 5 == 0
+                           ? g.v[a][g.n[a] - 1]
+                           : g.v[a][0] + (g.v[a][g.n[a] - 1] - g.v[a][0]) * rand() / RAND_MAX;
+            saw_table_cursor fresh, c;
+            saw_table_cursor_init(&fresh, 0);
+            saw_table_cursor_init(&c, 0);
+            memcpy(c.cell, junk[q % 4], sizeof c.cell);
+            double ref[SAW_TABLE_NOUT], out[SAW_TABLE_NOUT];
+            cr_assert_eq(saw_table_interp(t, &fresh, x, ref), 0);
+            cr_assert_eq(saw_table_interp(t, &c, x, out), 0);
+            cr_assert(memcmp(out, ref, sizeof out) == 0, "%s q %d: a stale cell changed the result",
+                      names[n], q);
+            cr_assert(memcmp(c.cell, fresh.cell, sizeof c.cell) == 0, "%s q %d: cells", names[n],
+                      q);
+            for (int a = 0; a < 4; a++)
+                cr_assert(c.cell[a] >= 0 && c.cell[a] < g.n[a] - 1);
+        }
+    }
+    saw_table_free(t);
+}
+
 /* Out of range: clamp (value at the clamped point, flag, counter per axis) or refuse. */
 Test(table, clamping_and_refusing_at_edges)
 {
