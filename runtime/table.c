@@ -1592,16 +1592,16 @@ void saw_table_cursor_init(saw_table_cursor *c, int refuse)
 }
 
 /* Bracket x (already inside [lo, hi]) on one axis: the cell i with v[i] <= x < v[i+1]
- * (the last cell for x = hi). First the remembered cell (along a trajectory the usual
- * answer: two compares); else uniform axes: O(1) from the step, then one correction for
- * round-off; others: the remembered cell's neighbours, else bisection. The answer does not
- * depend on the remembered cell. */
+ * (the last cell for x = hi). Uniform axes: O(1) from the step, then one correction for
+ * round-off; others: the remembered cell, its neighbours, else bisection. The answer does
+ * not depend on the remembered cell. Uniform axes do not read it: trying the remembered
+ * cell first (here, or for all axes at once in locate) made a query read the cursor cells
+ * the previous one had just written, and cost random points 40-60 % (140 -> 230 ns) for
+ * 15 % along a trajectory; not kept. */
 static inline __attribute__((always_inline)) int bracket(const axis_info *ax, double x, int last)
 {
     const double *v = ax->v;
     const int nc = ax->ncell;
-    if ((unsigned)last < (unsigned)nc && x >= v[last] && x < v[last + 1])
-        return last;
     int i;
     if (ax->n < 2)
         return 0;
@@ -1788,57 +1788,37 @@ static inline __attribute__((always_inline)) long locate(const saw_table *t, saw
     int cell[SAW_TABLE_NAXES];
     double tt[SAW_TABLE_NAXES];
     double xc[SAW_TABLE_NAXES] = {x[0], x[1], x[2], x[3]};
-    /* The remembered cells first: if x lies in them on every axis (along a trajectory the
-     * usual case), it is inside the grid and bracketed, with no range test, no search and
-     * no upper-node case (x < v[i+1]); the same cells and fractions as the general path
-     * below would find. A cell out of range (a cursor of another table) is read as 0. */
-    int hit = 1;
+    *flags = 0;
+    /* The range test for all axes first: the common in-range case takes one branch. */
+    int inside = 1;
+#pragma GCC unroll 4
+    for (int a = 0; a < SAW_TABLE_NAXES; a++)
+        inside &= (xc[a] >= t->ai[a].lo) & (xc[a] <= t->ai[a].hi);
+    if (__builtin_expect(!inside, 0)) {
+        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+            const axis_info *ax = &t->ai[a];
+            if (!(xc[a] >= ax->lo && xc[a] <= ax->hi) && (c->refuse || isnan(xc[a]))) {
+                for (int k = 0; k < SAW_TABLE_NOUT; k++)
+                    out[k] = NAN;
+                c->queries++;
+                return SAW_E_DOMAIN;
+            }
+        }
+        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+            const axis_info *ax = &t->ai[a];
+            if (xc[a] >= ax->lo && xc[a] <= ax->hi)
+                continue;
+            xc[a] = xc[a] < ax->lo ? ax->lo : ax->hi;
+            *flags |= SAW_TABLE_CLAMPED(a);
+            c->clamped[a]++;
+        }
+    }
 #pragma GCC unroll 4
     for (int a = 0; a < SAW_TABLE_NAXES; a++) {
         const axis_info *ax = &t->ai[a];
-        const int l = (unsigned)c->cell[a] < (unsigned)ax->ncell ? c->cell[a] : 0;
-        cell[a] = l;
-        hit = hit && xc[a] >= ax->v[l] && xc[a] < ax->v[l + 1];
-    }
-    *flags = 0;
-    if (__builtin_expect(hit, 1)) {
-#pragma GCC unroll 4
-        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
-            const axis_info *ax = &t->ai[a];
-            tt[a] = (xc[a] - ax->v[cell[a]]) * ax->rinv[cell[a]];
-        }
-    } else {
-        /* The range test for all axes first: the common in-range case takes one branch. */
-        int inside = 1;
-#pragma GCC unroll 4
-        for (int a = 0; a < SAW_TABLE_NAXES; a++)
-            inside &= (xc[a] >= t->ai[a].lo) & (xc[a] <= t->ai[a].hi);
-        if (__builtin_expect(!inside, 0)) {
-            for (int a = 0; a < SAW_TABLE_NAXES; a++) {
-                const axis_info *ax = &t->ai[a];
-                if (!(xc[a] >= ax->lo && xc[a] <= ax->hi) && (c->refuse || isnan(xc[a]))) {
-                    for (int k = 0; k < SAW_TABLE_NOUT; k++)
-                        out[k] = NAN;
-                    c->queries++;
-                    return SAW_E_DOMAIN;
-                }
-            }
-            for (int a = 0; a < SAW_TABLE_NAXES; a++) {
-                const axis_info *ax = &t->ai[a];
-                if (xc[a] >= ax->lo && xc[a] <= ax->hi)
-                    continue;
-                xc[a] = xc[a] < ax->lo ? ax->lo : ax->hi;
-                *flags |= SAW_TABLE_CLAMPED(a);
-                c->clamped[a]++;
-            }
-        }
-#pragma GCC unroll 4
-        for (int a = 0; a < SAW_TABLE_NAXES; a++) {
-            const axis_info *ax = &t->ai[a];
-            const int i = bracket(ax, xc[a], c->cell[a]);
-            cell[a] = i;
-            tt[a] = cell_fraction(ax, i, xc[a]);
-        }
+        const int i = bracket(ax, xc[a], c->cell[a]);
+        cell[a] = i;
+        tt[a] = cell_fraction(ax, i, xc[a]);
     }
 #pragma GCC unroll 4
     for (int a = 0; a < SAW_TABLE_NAXES; a++)
