@@ -17,7 +17,8 @@
  * brackets the query; with t_a in [0,1] the position in the cell along axis a,
  *   f(x) = sum over the 16 corners c of  prod_a (c_a ? t_a : 1 - t_a) * f(corner c).
  * The corner offsets are the same for every cell, so they are computed once per table;
- * the 16 weights once per query; the inner loop (all outputs of one corner) vectorises.
+ * the weights, as the factors of (tef, lef) and of (alpha, speed), once per query; the
+ * sums run over all outputs of a record at once, in vectors.
  * Every output of a non-converged node is NaN, and 0 * NaN = NaN, so a query whose cell has
  * such a corner yields NaN in every output whatever its weights: one isnan() reports it.
  */

@@ -268,7 +268,8 @@ int saw_table_interp_batch(const saw_table *t, saw_table_cursor *c, size_t n,
                            const size_t xstride[SAW_TABLE_NAXES], double *const out[SAW_TABLE_NOUT],
                            int32_t *flags, size_t *n_done, saw_error *err);
 
-/* Vector ISA of the interpolation kernel chosen at load: "avx512f", "avx2" or "sse2". */
+/* Vector ISA of the interpolation kernel chosen at load: "avx512f", "avx2" or "sse2" (the
+ * first two with FMA, which they need). */
 const char *saw_table_kernel(const saw_table *t);
 /* Force one kernel ("sse2", "avx2", "avx512f") for tests and benchmarks. Returns SAW_OK, or
  * SAW_E_INVAL (table unchanged) if the name is unknown or the CPU or build lacks it. Call
