@@ -61,8 +61,9 @@ struct saw_aero_model {
     double cosL, sinL, tanL;
     double *s_m, *y_m, *c_n; /* [m] station arc length, spanwise arm, normal chord (n) */
     double *fq, *ft;         /* consistent nodal loads of unit q [N/m] and t [N m/m], 6 per beam */
-    int *gd;    /* global dof of local dof k of beam e (-1 = clamped root), 6 per beam */
-    double *kg; /* [-] K/GJ per beam (twist bubble) */
+    int *gd;     /* global dof of local dof k of beam e (-1 = clamped root), 6 per beam */
+    double *kg;  /* [-] K/GJ per beam (twist bubble) */
+    double *dth; /* d theta / du at the station, 6 per beam (constant: formed once) */
     unsigned char *in_te, *in_le;
     const double *Kmat; /* beam stiffness ndof x ndof (dense, column-major) */
     double *Kband;      /* the same in LAPACK band storage, BAND_LD x ndof (see band()) */
@@ -116,6 +117,7 @@ struct saw_aero_solver {
     int nhist;
     /* per station, from the last load evaluation */
     double *alpha_n, *cl, *cm, *cla, *cma, *wp, *th, *cphi, *dadwp, *Nn;
+    double *ca, *sa; /* cos and sin of alpha_n: the flap sections' sensitivities use them */
     const saw_aero_geometry **sec; /* geometry of each station */
     saw_aero_lru lru;              /* geometries the model did not prepare (aero_sections.c) */
     int timing;
@@ -189,6 +191,7 @@ void saw_aero_model_free(saw_aero_model *m)
     free(m->ft);
     free(m->gd);
     free(m->kg);
+    free(m->dth);
     free(m->in_te);
     free(m->in_le);
     free(m->Kband);
@@ -266,11 +269,12 @@ static int stations(saw_aero_model *m, const saw_wing *wing, int n, saw_error *e
     m->ft = calloc((size_t)n * 6, sizeof(double));
     m->gd = calloc((size_t)n * 6, sizeof(int));
     m->kg = calloc((size_t)n, sizeof(double));
+    m->dth = calloc((size_t)n * 6, sizeof(double));
     m->in_te = calloc((size_t)n, 1);
     m->in_le = calloc((size_t)n, 1);
     double *tmp = calloc((size_t)m->ndof, sizeof(double));
-    if (!m->s_m || !m->y_m || !m->c_n || !m->fq || !m->ft || !m->gd || !m->kg || !m->in_te ||
-        !m->in_le || !tmp) {
+    if (!m->s_m || !m->y_m || !m->c_n || !m->fq || !m->ft || !m->gd || !m->kg || !m->dth ||
+        !m->in_te || !m->in_le || !tmp) {
         free(tmp);
         return saw_error_set(err, SAW_E_NOMEM, "aero: out of memory");
     }
@@ -285,6 +289,11 @@ static int stations(saw_aero_model *m, const saw_wing *wing, int n, saw_error *e
         m->y_m[e] = m->s_m[e] * m->cosL;
         m->c_n[e] = saw_config_chord_at(wing, m->s_m[e] / ea_len) * m->cosL;
         m->kg[e] = wing->K[e] / wing->GJ[e];
+        const double kg = m->kg[e], l = m->l_e;
+        const double dwp[6] = {-1.5 / l, -0.25, 0.0, 1.5 / l, -0.25, 0.0};
+        for (int k = 0; k < 6; k++)
+            m->dth[6 * e + k] =
+                (k == 2 || k == 5 ? 0.5 : 0.0) + (k == 1 || k == 4 ? 0.5 * kg : 0.0) - kg * dwp[k];
         m->in_te[e] = e >= wing->te_first && e <= wing->te_last;
         m->in_le[e] = e >= wing->le_first && e <= wing->le_last;
         element_loads(m, e, tmp);
@@ -456,10 +465,10 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     const size_t nd = (size_t)m->ndof, ns = (size_t)m->n;
     s->nhist = 0;
     const size_t nh = (size_t)(m->wing.max_iter > 0 ? m->wing.max_iter : 1) + 2;
-    /* One block: d (nd + ng) F R dsave glift gM (5 nd) + T (band) + rhs (5 nd) + hist + 11
+    /* One block: d (nd + ng) F R dsave glift gM (5 nd) + T (band) + rhs (5 nd) + hist + 13
      * station arrays + the predictor's slots. */
     const size_t ng = (size_t)m->ng;
-    const size_t total = 6 * nd + ng + BAND_LD * nd + 5 * nd + nh + 11 * ns + 3 * PRED_SLOTS * nd;
+    const size_t total = 6 * nd + ng + BAND_LD * nd + 5 * nd + nh + 13 * ns + 3 * PRED_SLOTS * nd;
     s->d = calloc(total, sizeof(double));
     s->ipiv = calloc(nd, sizeof(int));
     s->sec = calloc(ns, sizeof *s->sec);
@@ -487,6 +496,8 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     s->dadwp = p, p += ns;
     s->Nn = p, p += ns;
     s->ai = p, p += ns;
+    s->ca = p, p += ns;
+    s->sa = p, p += ns;
     for (int k = 0; k < PRED_SLOTS; k++) {
         s->pred[k].d = p, p += nd;
         s->pred[k].ddV = p, p += nd;
@@ -506,6 +517,11 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
 /* Local dofs of beam e from d (zero for the clamped root). */
 static inline void local_dofs(const saw_aero_model *m, int e, const double *d, double u[6])
 {
+    if (e > 0) { /* dofs 3 (e - 1) .. 3 e + 2, in order (element_loads) */
+        for (int k = 0; k < 6; k++)
+            u[k] = d[3 * (e - 1) + k];
+        return;
+    }
     for (int k = 0; k < 6; k++) {
         const int g = m->gd[6 * e + k];
         u[k] = g >= 0 ? d[g] : 0.0;
@@ -520,6 +536,20 @@ typedef struct loads_out {
 /* T(g0 + i, g0 + j) -= u[i] b[j] for k0 <= i, j < 6 (a beam's aerodynamic tangent). */
 static inline void tangent_block(double *T, int g0, int k0, const double u[6], const double b[6])
 {
+#if defined(__SSE2__)
+    if (k0 == 0) {
+        /* the full block: each column's six entries as three pairs (the same c - u b_j) */
+        const __m128d u01 = _mm_loadu_pd(u), u23 = _mm_loadu_pd(u + 2), u45 = _mm_loadu_pd(u + 4);
+        for (int j = 0; j < 6; j++) {
+            double *c = T + band(g0 + j, g0 + j) - j;
+            const __m128d bj = _mm_set1_pd(b[j]);
+            _mm_storeu_pd(c, _mm_sub_pd(_mm_loadu_pd(c), _mm_mul_pd(u01, bj)));
+            _mm_storeu_pd(c + 2, _mm_sub_pd(_mm_loadu_pd(c + 2), _mm_mul_pd(u23, bj)));
+            _mm_storeu_pd(c + 4, _mm_sub_pd(_mm_loadu_pd(c + 4), _mm_mul_pd(u45, bj)));
+        }
+        return;
+    }
+#endif
     for (int j = k0; j < 6; j++) {
         double *c = T + band(g0 + j, g0 + j) - j; /* c[i] = T(g0 + i, g0 + j) */
         const double bj = b[j];
@@ -529,7 +559,7 @@ static inline void tangent_block(double *T, int g0, int k0, const double u[6], c
 }
 
 /* Evaluate F(d) (into s->F), the station state, lift/M/pitch and, when tangent != 0, the
- * tangent T = K - dF/dd (into s->T) and the output gradients dlift/dd, dM/dd. */
+ * tangent T = K - dF/dd (into s->T). The output gradients are output_gradients'. */
 static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const double *d, int tangent,
                        loads_out *o)
 {
@@ -540,11 +570,8 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
     const double alpha = pt->alpha_deg * DEG;
     double t0 = s->timing ? now_s() : 0.0, tsec = 0.0;
     memset(s->F, 0, (size_t)nd * sizeof(double));
-    if (tangent) {
+    if (tangent)
         memcpy(s->T, m->Kband, (size_t)BAND_LD * (size_t)nd * sizeof(double));
-        memset(s->glift, 0, (size_t)nd * sizeof(double));
-        memset(s->gM, 0, (size_t)nd * sizeof(double));
-    }
     o->lift = o->M = o->pitch = 0.0;
     /* d(w')/du and d(theta)/du at the station (file header). */
     const double dwp[6] = {-1.5 / le, -0.25, 0.0, 1.5 / le, -0.25, 0.0};
@@ -569,7 +596,10 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
         const double an = cphi * inflow + th - wp * m->tanL;
         const double dadwp = dcphi * inflow - m->tanL;
         saw_section_coef c;
-        saw_section_eval(s->sec[e]->sec[0], an, xref, &c);
+        const double ca = cos(an), sa = sin(an);
+        s->ca[e] = ca;
+        s->sa[e] = sa;
+        saw_section_eval_cs(s->sec[e]->sec[0], ca, sa, xref, &c);
         s->cl[e] = c.cl;
         s->cm[e] = c.cm_ref;
         s->cla[e] = c.cl_a;
@@ -584,17 +614,21 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
         tsec = now_s() - ts;
     for (int e = 0; e < s->n; e++) {
         const double cl = s->cl[e], cm = s->cm[e], cla = s->cla[e], cma = s->cma[e];
-        const double kg = m->kg[e], wp = s->wp[e], cphi = s->cphi[e], dadwp = s->dadwp[e];
-        const double dcphi = -wp * cphi * cphi * cphi;
+        const double cphi = s->cphi[e], dadwp = s->dadwp[e];
         const double y = m->y_m[e];
         const double cn = m->c_n[e];
         const double N = qn * cn * cl, t = qn * cn * cn * cm;
         s->Nn[e] = N;
         const double *fq = m->fq + 6 * e, *ft = m->ft + 6 * e;
         const int *gd = m->gd + 6 * e;
-        for (int k = 0; k < 6; k++)
-            if (gd[k] >= 0)
-                s->F[gd[k]] += N * fq[k] + t * ft[k];
+        /* beam e > 0 holds dofs 3 (e - 1) .. 3 e + 2, in order (element_loads) */
+        if (e > 0)
+            for (int k = 0; k < 6; k++)
+                s->F[3 * (e - 1) + k] += N * fq[k] + t * ft[k];
+        else
+            for (int k = 0; k < 6; k++)
+                if (gd[k] >= 0)
+                    s->F[gd[k]] += N * fq[k] + t * ft[k];
         /* Body-axis projections (docs/aeroelastic.md §1.4): the force N cphi up at the
          * station (x, y) = (-s sinL, s cosL), and the torque t about the deformed EA, whose
          * unit vector is cphi (-sinL, cosL, 0) + sphi z: a nose-up t is the moment vector
@@ -608,11 +642,9 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
             continue;
         /* b = d alpha_n / du */
         double b[6];
-        for (int k = 0; k < 6; k++) {
-            const double dth =
-                (k == 2 || k == 5 ? 0.5 : 0.0) + (k == 1 || k == 4 ? 0.5 * kg : 0.0) - kg * dwp[k];
-            b[k] = dadwp * dwp[k] + dth;
-        }
+        const double *dth = m->dth + 6 * e;
+        for (int k = 0; k < 6; k++)
+            b[k] = dadwp * dwp[k] + dth[k];
         const double dN = qn * cn * cla, dt = qn * cn * cn * cma;
         /* Beam e's dofs are 3 (e - 1) + k (k >= 3 only for the root beam: element_loads),
          * so its 6 x 6 block sits at a fixed row stride in the band: column j of the block
@@ -626,20 +658,44 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
             tangent_block(s->T, 3 * (e - 1), 0, u, b);
         else
             tangent_block(s->T, -3, 3, u, b);
-        for (int j = 0; j < 6; j++) {
-            if (gd[j] < 0)
-                continue;
-            /* d(N cphi)/du_j and d(t cphi)/du_j */
-            const double dFz = dN * b[j] * cphi + N * dcphi * dwp[j];
-            const double dtc = dt * b[j] * cphi + t * dcphi * dwp[j];
-            s->glift[gd[j]] += dFz * le;
-            s->gM[gd[j]] += (dFz * y + dtc * m->sinL) * le;
-        }
     }
     if (s->timing) {
         s->tm.section_s += tsec;
         s->tm.assembly_s += now_s() - t0 - tsec;
         s->tm.n_eval++;
+    }
+}
+
+/* The output gradients dlift/dd, dM/dd (into s->glift, s->gM) at the state of the last
+ * load evaluation, from its station arrays. Only the sensitivities need them, i.e. only
+ * the converged point's evaluation: apart from eval_loads, they are not formed at the
+ * iterates before it (the same expressions as eval_loads' tangent, the same bits). */
+static void output_gradients(saw_aero_solver *s)
+{
+    const saw_aero_model *m = s->m;
+    const double qn = s->q_n, le = m->l_e;
+    const double dwp[6] = {-1.5 / le, -0.25, 0.0, 1.5 / le, -0.25, 0.0};
+    memset(s->glift, 0, (size_t)s->ndof * sizeof(double));
+    memset(s->gM, 0, (size_t)s->ndof * sizeof(double));
+    for (int e = 0; e < s->n; e++) {
+        const double cl = s->cl[e], cm = s->cm[e], cla = s->cla[e], cma = s->cma[e];
+        const double wp = s->wp[e], cphi = s->cphi[e], dadwp = s->dadwp[e];
+        const double dcphi = -wp * cphi * cphi * cphi;
+        const double y = m->y_m[e];
+        const double cn = m->c_n[e];
+        const double N = qn * cn * cl, t = qn * cn * cn * cm;
+        const double dN = qn * cn * cla, dt = qn * cn * cn * cma;
+        const int *gd = m->gd + 6 * e;
+        for (int j = 0; j < 6; j++) {
+            if (gd[j] < 0)
+                continue;
+            const double bj = dadwp * dwp[j] + m->dth[6 * e + j]; /* d alpha_n / du_j */
+            /* d(N cphi)/du_j and d(t cphi)/du_j */
+            const double dFz = dN * bj * cphi + N * dcphi * dwp[j];
+            const double dtc = dt * bj * cphi + t * dcphi * dwp[j];
+            s->glift[gd[j]] += dFz * le;
+            s->gM[gd[j]] += (dFz * y + dtc * m->sinL) * le;
+        }
     }
 }
 
@@ -824,13 +880,10 @@ static double residual_G(saw_aero_solver *s, const double *G)
 /* b = d alpha_n / du over beam e's local dofs (eval_loads' kinematics). */
 static void alpha_n_gradient(const saw_aero_solver *s, int e, double b[6])
 {
-    const double le = s->m->l_e, kg = s->m->kg[e];
+    const double le = s->m->l_e;
     const double dwp[6] = {-1.5 / le, -0.25, 0.0, 1.5 / le, -0.25, 0.0};
-    for (int k = 0; k < 6; k++) {
-        const double dth =
-            (k == 2 || k == 5 ? 0.5 : 0.0) + (k == 1 || k == 4 ? 0.5 * kg : 0.0) - kg * dwp[k];
-        b[k] = s->dadwp[e] * dwp[k] + dth;
-    }
+    for (int k = 0; k < 6; k++)
+        b[k] = s->dadwp[e] * dwp[k] + s->m->dth[6 * e + k];
 }
 
 /* Factor the coupled tangent: the band A (already in s->T) by LU, X = A^-1 B with
@@ -963,12 +1016,13 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
     const double qn = s->q_n, V = pt->speed_m_s, le = m->l_e, xref = m->wing.ea_xc;
     const double h = 2.0 * FLAP_H_DEG * DEG;
     double direct_lift[4] = {0}, direct_M[4] = {0};
+    output_gradients(s);
     double *B = s->rhs; /* columns: tef, lef, p, alpha and (strip theory) V */
     memset(B, 0, 5 * (size_t)nd * sizeof(double));
     const int ng = m->ng;
     double *BG = s->vw.BG; /* the circulations' columns (vlm): h dcl */
     for (int e = 0; e < s->n; e++) {
-        const double cn = m->c_n[e], y = m->y_m[e], an = s->alpha_n[e], cphi = s->cphi[e];
+        const double cn = m->c_n[e], y = m->y_m[e], cphi = s->cphi[e];
         double dcl[4], dcm[4];
         for (int x = 0; x < 2; x++) {
             const int on = x == 0 ? m->in_te[e] : m->in_le[e];
@@ -976,9 +1030,10 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
                 dcl[x] = dcm[x] = 0.0;
                 continue;
             }
+            /* the same angle as the geometry's own section: its cosine and sine */
             saw_section_coef cp, cm;
-            saw_section_eval(s->sec[e]->sec[x == 0 ? 1 : 3], an, xref, &cp);
-            saw_section_eval(s->sec[e]->sec[x == 0 ? 2 : 4], an, xref, &cm);
+            saw_section_eval_cs(s->sec[e]->sec[x == 0 ? 1 : 3], s->ca[e], s->sa[e], xref, &cp);
+            saw_section_eval_cs(s->sec[e]->sec[x == 0 ? 2 : 4], s->ca[e], s->sa[e], xref, &cm);
             dcl[x] = (cp.cl - cm.cl) / h;
             dcm[x] = (cp.cm_ref - cm.cm_ref) / h;
         }
@@ -998,17 +1053,27 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
             const double N = qn * cn * s->cl[e], t = qn * cn * cn * s->cm[e];
             const double dNV = 2.0 * N / V + qn * cn * s->cla[e] * da_dV;
             const double dtV = 2.0 * t / V + qn * cn * cn * s->cma[e] * da_dV;
-            for (int k = 0; k < 6; k++)
-                if (gd[k] >= 0)
-                    B[4 * (size_t)nd + gd[k]] += dNV * fq[k] + dtV * ft[k];
+            double *BV = B + 4 * (size_t)nd;
+            if (e > 0)
+                for (int k = 0; k < 6; k++)
+                    BV[3 * (e - 1) + k] += dNV * fq[k] + dtV * ft[k];
+            else
+                for (int k = 0; k < 6; k++)
+                    if (gd[k] >= 0)
+                        BV[gd[k]] += dNV * fq[k] + dtV * ft[k];
         }
         for (int x = 0; x < 4 && ng; x++)
             BG[(size_t)x * ng + e] = m->h[e] * dcl[x];
         for (int x = 0; x < 4; x++) {
             const double dN = qn * cn * dcl[x], dt = qn * cn * cn * dcm[x];
-            for (int k = 0; k < 6; k++)
-                if (gd[k] >= 0)
-                    B[(size_t)x * nd + gd[k]] += dN * fq[k] + dt * ft[k];
+            double *Bx = B + (size_t)x * nd;
+            if (e > 0) /* contiguous dofs, as in eval_loads */
+                for (int k = 0; k < 6; k++)
+                    Bx[3 * (e - 1) + k] += dN * fq[k] + dt * ft[k];
+            else
+                for (int k = 0; k < 6; k++)
+                    if (gd[k] >= 0)
+                        Bx[gd[k]] += dN * fq[k] + dt * ft[k];
             direct_lift[x] += dN * cphi * le;
             direct_M[x] += (dN * y + dt * m->sinL) * cphi * le; /* as eval_loads' M */
         }

@@ -871,9 +871,9 @@ int saw_section_create_reuse(saw_section **out, const saw_airfoil *base,
     return SAW_OK;
 }
 
-void saw_section_eval(const saw_section *s, double alpha_rad, double xref_c, saw_section_coef *out)
+void saw_section_eval_cs(const saw_section *s, double c, double sn, double xref_c,
+                         saw_section_coef *out)
 {
-    double c = cos(alpha_rad), sn = sin(alpha_rad);
     double cc = c * c, cs2 = 2.0 * c * sn, ss = sn * sn, d2 = cc - ss;
     double cm_le = cc * s->cm[0] + cs2 * s->cm[1] + ss * s->cm[2];
     double cn = cc * s->cn[0] + cs2 * s->cn[1] + ss * s->cn[2];
@@ -885,6 +885,11 @@ void saw_section_eval(const saw_section *s, double alpha_rad, double xref_c, saw
     out->cm_c4 = cm_le + 0.25 * cn;
     out->cm_ref = cm_le + xref_c * cn;
     out->cm_ref_a = cm_le_a + xref_c * cn_a;
+}
+
+void saw_section_eval(const saw_section *s, double alpha_rad, double xref_c, saw_section_coef *out)
+{
+    saw_section_eval_cs(s, cos(alpha_rad), sin(alpha_rad), xref_c, out);
 }
 
 double saw_section_ac(const saw_section *s)

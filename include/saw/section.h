@@ -73,6 +73,10 @@ typedef struct saw_section_coef {
 /* Evaluate at alpha [rad] with moments also about x_ref (chord fraction). Thread-safe,
  * allocation-free, ~20-30 ns (bench_section). */
 void saw_section_eval(const saw_section *s, double alpha_rad, double xref_c, saw_section_coef *out);
+/* The same from c = cos(alpha), sn = sin(alpha) (bitwise saw_section_eval's values when they
+ * are): for several sections at one angle, whose sine and cosine then cost once. */
+void saw_section_eval_cs(const saw_section *s, double c, double sn, double xref_c,
+                         saw_section_coef *out);
 
 /* Aerodynamic centre (chord fraction) from the unit solutions: the point about which
  * dCm/dalpha = 0 at alpha = 0. */
