@@ -528,6 +528,23 @@ static inline void local_dofs(const saw_aero_model *m, int e, const double *d, d
     }
 }
 
+/* x[k] += a fq[k] + b ft[k], k < 6: an interior beam's consistent loads into its six
+ * contiguous dofs (as three SSE2 pairs: the same operations per element). */
+static inline void add_loads(double *x, double a, const double *fq, double b, const double *ft)
+{
+#if defined(__SSE2__)
+    const __m128d va = _mm_set1_pd(a), vb = _mm_set1_pd(b);
+    for (int k = 0; k < 6; k += 2) {
+        const __m128d f =
+            _mm_add_pd(_mm_mul_pd(va, _mm_loadu_pd(fq + k)), _mm_mul_pd(vb, _mm_loadu_pd(ft + k)));
+        _mm_storeu_pd(x + k, _mm_add_pd(_mm_loadu_pd(x + k), f));
+    }
+#else
+    for (int k = 0; k < 6; k++)
+        x[k] += a * fq[k] + b * ft[k];
+#endif
+}
+
 /* Outputs of one load evaluation. */
 typedef struct loads_out {
     double lift, M, pitch; /* [N], [N m], [N m] */
@@ -623,8 +640,7 @@ static void eval_loads(saw_aero_solver *s, const saw_aero_point *pt, const doubl
         const int *gd = m->gd + 6 * e;
         /* beam e > 0 holds dofs 3 (e - 1) .. 3 e + 2, in order (element_loads) */
         if (e > 0)
-            for (int k = 0; k < 6; k++)
-                s->F[3 * (e - 1) + k] += N * fq[k] + t * ft[k];
+            add_loads(s->F + 3 * (e - 1), N, fq, t, ft);
         else
             for (int k = 0; k < 6; k++)
                 if (gd[k] >= 0)
@@ -1055,8 +1071,7 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
             const double dtV = 2.0 * t / V + qn * cn * cn * s->cma[e] * da_dV;
             double *BV = B + 4 * (size_t)nd;
             if (e > 0)
-                for (int k = 0; k < 6; k++)
-                    BV[3 * (e - 1) + k] += dNV * fq[k] + dtV * ft[k];
+                add_loads(BV + 3 * (e - 1), dNV, fq, dtV, ft);
             else
                 for (int k = 0; k < 6; k++)
                     if (gd[k] >= 0)
@@ -1068,8 +1083,7 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
             const double dN = qn * cn * dcl[x], dt = qn * cn * cn * dcm[x];
             double *Bx = B + (size_t)x * nd;
             if (e > 0) /* contiguous dofs, as in eval_loads */
-                for (int k = 0; k < 6; k++)
-                    Bx[3 * (e - 1) + k] += dN * fq[k] + dt * ft[k];
+                add_loads(Bx + 3 * (e - 1), dN, fq, dt, ft);
             else
                 for (int k = 0; k < 6; k++)
                     if (gd[k] >= 0)
@@ -1160,8 +1174,10 @@ static int solve_core(saw_aero_solver *s, const saw_aero_point *pt, const double
         const double dV = V - ps->pt.speed_m_s, c = ps->curved ? dV : 0.0;
         double dmax = 0.0, smax = 0.0;
         for (int i = 0; i < nd; i++) {
-            dmax = fmax(dmax, fabs(d0[i]));
-            smax = fmax(smax, fabs((ps->ddV[i] + ps->c[i] * c) * dV));
+            /* fmax's choice (a NaN element is passed over), without its library call */
+            const double ad = fabs(d0[i]), as = fabs((ps->ddV[i] + ps->c[i] * c) * dV);
+            dmax = ad > dmax ? ad : dmax;
+            smax = as > smax ? as : smax;
         }
         if (!(smax <= 0.5 * dmax))
             ps = NULL;
