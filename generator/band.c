@@ -67,14 +67,9 @@ int saw_band_factor(int n, int kl, int ku, double *ab, int ldab, int *ipiv)
         for (int r = kv - j; r < kl; r++)
             ab[(size_t)r + (size_t)j * (size_t)ldab] = 0.0;
     for (int j = 0; j < n; j++) {
-        if (j + kv < n) { /* fill-in rows of the column entering the band */
-            double *f = ab + (size_t)(j + kv) * (size_t)ldab;
-            if (kl == 5) /* five stores, not a call to memset (which GCC makes of the loop) */
-                f[0] = f[1] = f[2] = f[3] = f[4] = 0.0;
-            else
-                for (int r = 0; r < kl; r++)
-                    f[r] = 0.0;
-        }
+        if (j + kv < n) /* fill-in rows of the column entering the band */
+            for (int r = 0; r < kl; r++)
+                ab[(size_t)r + (size_t)(j + kv) * (size_t)ldab] = 0.0;
         const int km = kl < n - 1 - j ? kl : n - 1 - j;
         int p = 0;
         double amax = fabs(AB(j, j));
