@@ -906,7 +906,8 @@ static double schedule(const saw_scenario *s, double t)
     return g->v0_m_s + f * (g->v1_m_s - g->v0_m_s);
 }
 
-static double event_value(const saw_scenario *s, const saw_scn_event *e, double t)
+static inline __attribute__((always_inline)) double event_value(const saw_scenario *s,
+                                                                const saw_scn_event *e, double t)
 {
     double x = t - e->t0_s;
     if (x < 0)
@@ -939,12 +940,30 @@ static double event_value(const saw_scenario *s, const saw_scn_event *e, double 
     return e->amp_m_s * cur;
 }
 
-double saw_scenario_speed(const saw_scenario *s, double t)
+/* v + the events at t, in their order. */
+static inline __attribute__((always_inline)) double plus_events(const saw_scenario *s, double t,
+                                                                double v)
 {
-    double v = schedule(s, t);
     for (int i = 0; i < s->n_event; i++)
         v += event_value(s, &s->event[i], t);
     return v;
+}
+
+double saw_scenario_speed(const saw_scenario *s, double t)
+{
+    return plus_events(s, t, schedule(s, t));
+}
+
+/* r + the sines active at t, in their order. */
+static inline __attribute__((always_inline)) double plus_sines(const saw_scenario *s, double t,
+                                                               double r)
+{
+    for (int i = 0; i < s->n_sine; i++) {
+        const saw_scn_sine *w = &s->sine[i];
+        if (t >= w->t0_s && t < w->t1_s)
+            r += w->amp_rad_s * sin(2 * M_PI * (t - w->t0_s) / w->period_s);
+    }
+    return r;
 }
 
 double saw_scenario_ref(const saw_scenario *s, double t)
@@ -966,12 +985,91 @@ double saw_scenario_ref(const saw_scenario *s, double t)
         else
             r = L->v0_rad_s + (L->v1_rad_s - L->v0_rad_s) * (t - L->t0_s) / (L->t1_s - L->t0_s);
     }
-    for (int i = 0; i < s->n_sine; i++) {
-        const saw_scn_sine *w = &s->sine[i];
-        if (t >= w->t0_s && t < w->t1_s)
-            r += w->amp_rad_s * sin(2 * M_PI * (t - w->t0_s) / w->period_s);
+    return plus_sines(s, t, r);
+}
+
+/* ---- the time functions along a run ------------------------------------------------ */
+
+void saw_scenario_cursor_init(const saw_scenario *s, saw_scenario_cursor *c)
+{
+    /* schedule's search finds the first segment with t1 > t, and its assertion (t0 <= t)
+     * holds, when the ends never decrease and each segment starts at or before the previous
+     * one's end (the first at or before 0); saw_scenario_ref's finds the last piece with
+     * t0 <= t, when the starts never decrease. Then a walk from any piece to the first
+     * (last) one that satisfies the search's test finds the search's piece, and the
+     * assertion cannot fail. The loader makes the pieces so; anything else keeps the
+     * searches. Finite speeds: a hold's v0 + f (v1 - v0) is v0 + 0 (speed_at). */
+    int ok = 1, pos = s->v_initial_m_s > 0;
+    for (int i = 0; i < s->n_seg; i++) {
+        const saw_scn_segment *g = &s->seg[i];
+        ok &= isfinite(g->v0_m_s) && isfinite(g->v1_m_s);
+        pos &= g->v0_m_s > 0 && g->v1_m_s > 0;
+        if (i == 0)
+            ok &= g->t0_s <= 0;
+        else
+            ok &= g->t1_s >= g[-1].t1_s && g->t0_s <= g[-1].t1_s;
     }
-    return r;
+    for (int i = 1; i < s->n_level; i++)
+        ok &= s->level[i].t0_s >= s->level[i - 1].t0_s;
+    c->seg = c->level = 0;
+    c->ordered = ok;
+    /* Before every event's t0 each adds +0 (t - t0 < 0 exactly when t < t0), and v + 0 is v
+     * for a schedule value between positive speeds (never -0): the sum need not be formed. */
+    c->ev_start = INFINITY;
+    for (int i = 0; i < s->n_event; i++)
+        if (!(s->event[i].t0_s >= c->ev_start))
+            c->ev_start = s->event[i].t0_s;
+    if (!pos)
+        c->ev_start = -INFINITY;
+}
+
+double saw_scenario_speed_at(const saw_scenario *s, saw_scenario_cursor *c, double t)
+{
+    if (!c->ordered)
+        return saw_scenario_speed(s, t);
+    double v;
+    int last = s->n_seg - 1;
+    if (s->n_seg == 0 || t <= 0)
+        v = s->v_initial_m_s;
+    else if (t >= s->seg[last].t1_s)
+        v = s->seg[last].v1_m_s;
+    else {
+        int i = c->seg; /* in [0, last]: to the first segment with t1 > t (seg[last]'s is) */
+        while (s->seg[i].t1_s <= t)
+            i++;
+        while (i > 0 && s->seg[i - 1].t1_s > t)
+            i--;
+        c->seg = i;
+        const saw_scn_segment *g = &s->seg[i];
+        if (g->v1_m_s == g->v0_m_s) /* f in [0, 1] times v1 - v0 = +0: the sum is v0 + 0 */
+            v = g->v0_m_s + 0.0;
+        else {
+            double f = (t - g->t0_s) / (g->t1_s - g->t0_s);
+            v = g->v0_m_s + f * (g->v1_m_s - g->v0_m_s);
+        }
+    }
+    return t < c->ev_start ? v : plus_events(s, t, v);
+}
+
+double saw_scenario_ref_at(const saw_scenario *s, saw_scenario_cursor *c, double t)
+{
+    if (!c->ordered)
+        return saw_scenario_ref(s, t);
+    double r = s->ref_initial_rad_s;
+    if (s->n_level && t >= s->level[0].t0_s) {
+        int i = c->level, last = s->n_level - 1; /* to the last piece with t0 <= t */
+        while (i < last && s->level[i + 1].t0_s <= t)
+            i++;
+        while (s->level[i].t0_s > t) /* stops at 0 at the latest */
+            i--;
+        c->level = i;
+        const saw_scn_level *L = &s->level[i];
+        if (t >= L->t1_s)
+            r = L->v1_rad_s;
+        else
+            r = L->v0_rad_s + (L->v1_rad_s - L->v0_rad_s) * (t - L->t0_s) / (L->t1_s - L->t0_s);
+    }
+    return plus_sines(s, t, r);
 }
 
 static void range_at(const saw_scenario *s, double t, double *lo, double *hi)

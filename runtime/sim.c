@@ -732,13 +732,14 @@ typedef struct aux {
 } aux;
 
 /* The part of tinput that depends on t alone (the speed schedule, its trim curve and the
- * reference); the end of one step is the start of the next, so it is computed once. */
-static void time_base(const saw_sim *s, double t, tinput *ti)
+ * reference); the end of one step is the start of the next, so it is computed once. The
+ * run's cursor c finds the scenario's pieces without a search. */
+static void time_base(const saw_sim *s, saw_scenario_cursor *c, double t, tinput *ti)
 {
     ti->t = t;
-    ti->Vs = saw_scenario_speed(s->sc, t);
+    ti->Vs = saw_scenario_speed_at(s->sc, c, t);
     curve_at(s, ti->Vs, &ti->alpha_trim, &ti->bte_c, &ti->ble_c);
-    ti->p_ref = saw_scenario_ref(s->sc, t);
+    ti->p_ref = saw_scenario_ref_at(s->sc, c, t);
 }
 
 /* The part that depends on the gusts held over the step. */
@@ -755,7 +756,10 @@ static void time_gust(const saw_sim *s, const hold *h, tinput *ti)
     }
     ti->q = 0.5 * s->rho_kg_m3 * ti->Vair * ti->Vair;
     double k = s->sc->schedule_k;
-    ti->sched = k == 0 ? 1.0 : k == 1 ? ti->q / s->q_ref_Pa : pow(ti->q / s->q_ref_Pa, k);
+    if (s->strategy != SAW_STRAT_TE && s->strategy != SAW_STRAT_LE)
+        ti->sched = 1.0; /* read by the scheduled strategies alone (split_demand) */
+    else
+        ti->sched = k == 0 ? 1.0 : k == 1 ? ti->q / s->q_ref_Pa : pow(ti->q / s->q_ref_Pa, k);
 }
 
 static inline double clampd(double x, double lo, double hi)
@@ -1315,12 +1319,14 @@ static inline __attribute__((always_inline)) int run_steps(saw_sim *s, hold *h,
     aux ax;
     rad_max mx = {0, 0, 0};
     int rc = SAW_OK;
+    saw_scenario_cursor cur;
+    saw_scenario_cursor_init(sc, &cur);
     if (alloc)
         allocate_setup(sc, h);
     for (long n = 0; n <= N; n++) {
         double t = n * dt;
         if (n == 0)
-            time_base(s, t, &t0);
+            time_base(s, &cur, t, &t0);
         else
             t0 = t1; /* the previous step's end (t1.t is t); its gust part is redone below */
         double gust[3] = {0, 0, 0};
@@ -1355,9 +1361,9 @@ static inline __attribute__((always_inline)) int run_steps(saw_sim *s, hold *h,
         }
 
         /* ---- RK4 step t_n -> t_n + dt ---- */
-        time_base(s, t + 0.5 * dt, &th);
+        time_base(s, &cur, t + 0.5 * dt, &th);
         time_gust(s, h, &th);
-        time_base(s, (n + 1) * dt, &t1);
+        time_base(s, &cur, (n + 1) * dt, &t1);
         time_gust(s, h, &t1);
         if ((rc = rk4_step(s, h, &th, &t1, dt, x, k1, err, per_step)))
             break;
@@ -1761,10 +1767,10 @@ static void lanes_start(batch *b, uint64_t seed, const uint64_t run[],
     memset(b->x, 0, sizeof b->x);
 }
 
-/* The gusts of the live lanes at step n (held over the step). */
-static void lanes_gusts(batch *b, long n, long N, double t)
+/* The gusts of the live lanes at step n (held over the step); Vs: the speed at its start. */
+static void lanes_gusts(batch *b, long n, long N, double Vs)
 {
-    saw_turb *tu[LANES];
+    saw_turb *tu[LANES] = {0}; /* all set below as far as cnt (gcc cannot see it) */
     double g[LANES][SAW_TURB_NCH];
     int idx[LANES], cnt = 0;
     for (int k = 0; k < b->n; k++)
@@ -1773,7 +1779,7 @@ static void lanes_gusts(batch *b, long n, long N, double t)
             tu[cnt++] = &b->sim[k]->turb;
         }
     if (n < N) {
-        saw_turb_step_many(tu, cnt, saw_scenario_speed(b->sim[0]->sc, t), g);
+        saw_turb_step_many(tu, cnt, Vs, g);
     } else {
         for (int j = 0; j < cnt; j++)
             saw_turb_sample(tu[j], g[j]);

@@ -492,16 +492,18 @@ static void LANE(run_lockstep)(batch *b, uint64_t seed, const uint64_t run[],
     const long N = (long)llround(sc->duration_s / dt);
     tinput t0, th, t1;
     vtin v0, vh, v1;
+    saw_scenario_cursor cur; /* the time-only inputs, once per step for every lane */
+    saw_scenario_cursor_init(sc, &cur);
     vaux ax;
     lanes_d k1[NX];
     for (long n = 0; n <= N && b->live; n++) {
         double t = n * dt;
-        if (s0->has_turb)
-            lanes_gusts(b, n, N, t);
         if (n == 0)
-            time_base(s0, t, &t0);
+            time_base(s0, &cur, t, &t0);
         else
             t0 = t1; /* the previous step's end */
+        if (s0->has_turb)
+            lanes_gusts(b, n, N, t0.Vs); /* t0.Vs: saw_scenario_speed(sc, t) */
         LANE(time_gust)(b, &t0, &v0);
         if (per_step)
             lanes_failed(b, LANE(base_eval)(b, &t0, &v0));
@@ -518,9 +520,9 @@ static void LANE(run_lockstep)(batch *b, uint64_t seed, const uint64_t run[],
             break;
         }
 
-        time_base(s0, t + 0.5 * dt, &th);
+        time_base(s0, &cur, t + 0.5 * dt, &th);
         LANE(time_gust)(b, &th, &vh);
-        time_base(s0, (n + 1) * dt, &t1);
+        time_base(s0, &cur, (n + 1) * dt, &t1);
         LANE(time_gust)(b, &t1, &v1);
         lanes_failed(b, LANE(rk4_step)(b, per_step, &th, &vh, &t1, &v1, dt, k1));
         /* effectiveness for the next step: the tables at this step's start state */

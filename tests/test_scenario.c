@@ -6,6 +6,7 @@
 #include <criterion/criterion.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "saw/scenario.h"
@@ -142,6 +143,140 @@ static void expect_error(const char *text, int code, const char *msg)
     cr_expect_eq(rc, code, "for %s: rc %d (%s)", msg, rc, err.msg);
     cr_expect(strstr(err.msg, msg) != NULL, "expected '%s', got '%s'", msg, err.msg);
     cr_expect_null(s.text);
+}
+
+/* A run's schedule, events and reference of every kind (ramps both ways, a hold, a pulse, a
+ * random event, a ramp, a step, a sine, a square wave). */
+static const char *const cursor_text = "[sim]\n"
+                                       "dt_s = 0.001\n"
+                                       "duration_s = 12\n"
+                                       "strategy = allocate\n"
+                                       "[trim]\n"
+                                       "mode = lift\n"
+                                       "[speed]\n"
+                                       "initial_m_s = 45\n"
+                                       "[segment.1]\n"
+                                       "kind = ramp\n"
+                                       "speed_m_s = 55\n"
+                                       "duration_s = 3\n"
+                                       "[segment.2]\n"
+                                       "kind = hold\n"
+                                       "duration_s = 2\n"
+                                       "[segment.3]\n"
+                                       "kind = ramp\n"
+                                       "speed_m_s = 42\n"
+                                       "accel_m_s2 = 3\n"
+                                       "[event.1]\n"
+                                       "kind = pulse\n"
+                                       "t_s = 1\n"
+                                       "duration_s = 3\n"
+                                       "amplitude_m_s = -4\n"
+                                       "rise_s = 0.5\n"
+                                       "[event.2]\n"
+                                       "kind = random\n"
+                                       "t_s = 6\n"
+                                       "duration_s = 3\n"
+                                       "amplitude_m_s = 6\n"
+                                       "hold_s = 0.4\n"
+                                       "rise_s = 0.1\n"
+                                       "seed = 3\n"
+                                       "[reference]\n"
+                                       "initial_deg_s = 1\n"
+                                       "[reference.1]\n"
+                                       "kind = ramp\n"
+                                       "t_s = 0.5\n"
+                                       "duration_s = 1\n"
+                                       "value_deg_s = 4\n"
+                                       "[reference.2]\n"
+                                       "kind = step\n"
+                                       "t_s = 2\n"
+                                       "value_deg_s = -3\n"
+                                       "[reference.3]\n"
+                                       "kind = sine\n"
+                                       "t_s = 3\n"
+                                       "duration_s = 5\n"
+                                       "amplitude_deg_s = 1.5\n"
+                                       "period_s = 0.7\n"
+                                       "[reference.4]\n"
+                                       "kind = square\n"
+                                       "t_s = 5\n"
+                                       "duration_s = 6\n"
+                                       "amplitude_deg_s = 2\n"
+                                       "period_s = 2\n"
+                                       "[controller]\n"
+                                       "kp_per_s = 30\n"
+                                       "ki_per_s2 = 150\n"
+                                       "tau_d_s = 0.01\n"
+                                       "tt_s = 0.1\n"
+                                       "v_ref_m_s = 45\n"
+                                       "[actuator]\n"
+                                       "tau_s = 0.02\n"
+                                       "rate_deg_s = 200\n"
+                                       "te_min_deg = -10\n"
+                                       "te_max_deg = 10\n"
+                                       "le_min_deg = -10\n"
+                                       "le_max_deg = 10\n";
+
+/* The cursor's functions against the searching ones at times t0 + k dt for k = 0..n-1 (dt
+ * may be negative) and at pseudo-random times: the same bits, whatever the order. */
+static int cursor_mismatches(const saw_scenario *s, saw_scenario_cursor *c, double t0, double dt,
+                             int n)
+{
+    int bad = 0;
+    uint64_t x = 12345;
+    for (int k = 0; k < 2 * n; k++) {
+        double t = t0 + k * dt;
+        if (k >= n) { /* LCG over [-1, duration + 1] */
+            x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+            t = -1 + (double)(x >> 11) * 0x1.0p-53 * (s->duration_s + 2);
+        }
+        double v = saw_scenario_speed(s, t), vc = saw_scenario_speed_at(s, c, t);
+        double r = saw_scenario_ref(s, t), rc = saw_scenario_ref_at(s, c, t);
+        bad += memcmp(&v, &vc, sizeof v) != 0;
+        bad += memcmp(&r, &rc, sizeof r) != 0;
+    }
+    return bad;
+}
+
+Test(scenario, cursor_gives_the_searches_bits_in_any_order)
+{
+    saw_scenario s, u, p;
+    saw_error err = {0};
+    cr_assert_eq(saw_scenario_parse(&s, cursor_text, "cursor.ini", &err), SAW_OK, "%s", err.msg);
+    cr_assert_eq(saw_scenario_load(&p, "tables/paper.ini", &err), SAW_OK, "%s", err.msg);
+    /* a ramp of 1e-13 s, then a step within the 1e-12 s the loader tolerates before its end:
+     * the pieces are out of time order, and the cursor must fall back to the searches */
+    char text[4096];
+    snprintf(text, sizeof text,
+             "%s[reference.5]\nkind = ramp\nt_s = 11.5\nduration_s = 1e-13\nvalue_deg_s = 2\n"
+             "[reference.6]\nkind = step\nt_s = 11.4999999999996\nvalue_deg_s = -1\n",
+             cursor_text);
+    cr_assert_eq(saw_scenario_parse(&u, text, "unordered.ini", &err), SAW_OK, "%s", err.msg);
+    const saw_scenario *all[3] = {&s, &p, &u};
+    for (int i = 0; i < 3; i++) {
+        saw_scenario_cursor c;
+        saw_scenario_cursor_init(all[i], &c);
+        cr_expect_eq(c.ordered, i < 2, "scenario %d", i);
+        double d = all[i]->duration_s, h = 0.5e-3;
+        int n = (int)((d + 0.2) / h);
+        cr_expect_eq(cursor_mismatches(all[i], &c, -0.1, h, n), 0, "scenario %d forward", i);
+        cr_expect_eq(cursor_mismatches(all[i], &c, d + 0.1, -h, n), 0, "scenario %d backward", i);
+        /* exactly at every knot and one ulp either side */
+        saw_scenario_cursor k;
+        saw_scenario_cursor_init(all[i], &k);
+        int bad = 0;
+        for (int j = 0; j < all[i]->n_seg + all[i]->n_level; j++) {
+            double t =
+                j < all[i]->n_seg ? all[i]->seg[j].t1_s : all[i]->level[j - all[i]->n_seg].t0_s;
+            double ts[3] = {nextafter(t, -INFINITY), t, nextafter(t, INFINITY)};
+            for (int q = 0; q < 3; q++)
+                bad += cursor_mismatches(all[i], &k, ts[q], 0, 1);
+        }
+        cr_expect_eq(bad, 0, "scenario %d at the knots", i);
+    }
+    saw_scenario_free(&s);
+    saw_scenario_free(&p);
+    saw_scenario_free(&u);
 }
 
 Test(scenario, bad_input_names_file_line_key_and_what_is_legal)

@@ -9,7 +9,8 @@
  * is drawn at parse time from its own seed (deterministic), so the default paper scenario
  * is the same run every time. Every key, unit, default and range: docs/scenario.md.
  *
- * Time functions (all evaluated at any t, no state):
+ * Time functions (all evaluated at any t, no state; a caller-owned cursor makes a run's
+ * queries O(1), saw_scenario_cursor_init):
  *   V_s(t)   = schedule(t) + sum of speed events(t)          [m/s]
  *   p_ref(t) = level(t) + sum of sines(t)                     [rad/s]
  * level(t) is piecewise linear in time with jumps ("steps"); the reference steps are the
@@ -212,6 +213,21 @@ int saw_scenario_override(saw_scenario *s, const saw_scenario_set *set, int n, s
 /* Time functions (see top). */
 double saw_scenario_speed(const saw_scenario *s, double t_s); /* [m/s] V_s(t) */
 double saw_scenario_ref(const saw_scenario *s, double t_s);   /* [rad/s] p_ref(t) */
+
+/* The same functions along a run: a cursor remembers the schedule segment and the reference
+ * piece of the last query, so that a query near the last one finds its piece in O(1) rather
+ * than by a search. The results are bitwise those of saw_scenario_speed / saw_scenario_ref
+ * at any t, in any order. The cursor is the caller's (one per run or thread: the scenario
+ * stays immutable); initialise it for s with saw_scenario_cursor_init, which checks once
+ * what the searches rely on (pieces in time order), and use it only with that s. */
+typedef struct saw_scenario_cursor {
+    int seg, level;  /* piece of the last query */
+    int ordered;     /* 1 if the pieces are in time order (else the searches are used) */
+    double ev_start; /* [s] before it no event adds anything (the earliest start) */
+} saw_scenario_cursor;
+void saw_scenario_cursor_init(const saw_scenario *s, saw_scenario_cursor *c);
+double saw_scenario_speed_at(const saw_scenario *s, saw_scenario_cursor *c, double t_s);
+double saw_scenario_ref_at(const saw_scenario *s, saw_scenario_cursor *c, double t_s);
 /* [m/s] smallest and largest V_s over [0, duration] (sampled at the schedule's knots and
  * every event's changes, so exact for these piecewise-linear functions). */
 void saw_scenario_speed_range(const saw_scenario *s, double *vmin, double *vmax);
