@@ -13,46 +13,32 @@
 
 #define AB(i, j) ab[(size_t)(kv + (i) - (j)) + (size_t)(j) * (size_t)ldab]
 
-/* One column of the factorisation with five multipliers (kl = 5 away from the last
- * columns, the tangent's case), in SSE2 registers: a = &A(j, j), the band's columns step
- * by cs = ldab - 1 from row j to row j, p the pivot's offset, nc the columns right of j
- * that the update reaches. The operations on each element and their order are the generic
- * loop's (interchange, scaling by the reciprocal of the pivot, then each column's update,
- * skipped when its row-j entry is zero), so the factors are the same bits; what changes is
- * that the multipliers stay in registers and each column's five updates are two pairs and
- * one scalar, with the interchange made in the same pass. */
+/* One column's update of the column k to its right with five multipliers (kl = 5 away from
+ * the last columns, the tangent's case), in SSE2 registers: c = &A(j, j + k), p the pivot's
+ * offset, l12, l34, l5 the multipliers. The operations on each element and their order are
+ * the generic loop's (interchange, then the update, skipped when the row-j entry is zero),
+ * so the factors are the same bits. Returns whether it updated; if so, the updated rows
+ * j + 1 .. j + 5 are also left in *o12, *o34 and *o5 (for the next column, see below). */
 #if defined(__SSE2__)
-static inline void factor_column5(double *a, int cs, int p, int nc)
+static inline int update_column5(double *c, int p, __m128d l12, __m128d l34, double l5,
+                                 __m128d *o12, __m128d *o34, double *o5)
 {
+    double u = c[0];
     if (p) {
-        const double t = a[p];
-        a[p] = a[0];
-        a[0] = t;
+        u = c[p];
+        c[p] = c[0];
+        c[0] = u;
     }
-    const double r = 1.0 / a[0];
-    const __m128d vr = _mm_set1_pd(r);
-    const __m128d l12 = _mm_mul_pd(_mm_loadu_pd(a + 1), vr);
-    const __m128d l34 = _mm_mul_pd(_mm_loadu_pd(a + 3), vr);
-    const double l5 = a[5] * r;
-    _mm_storeu_pd(a + 1, l12);
-    _mm_storeu_pd(a + 3, l34);
-    a[5] = l5;
-    double *c = a;
-    for (int k = 1; k <= nc; k++) {
-        c += cs;
-        double u = c[0];
-        if (p) {
-            u = c[p];
-            c[p] = c[0];
-            c[0] = u;
-        }
-        if (u != 0.0) {
-            const __m128d vu = _mm_set1_pd(u);
-            _mm_storeu_pd(c + 1, _mm_sub_pd(_mm_loadu_pd(c + 1), _mm_mul_pd(l12, vu)));
-            _mm_storeu_pd(c + 3, _mm_sub_pd(_mm_loadu_pd(c + 3), _mm_mul_pd(l34, vu)));
-            c[5] -= l5 * u;
-        }
-    }
+    if (u == 0.0)
+        return 0;
+    const __m128d vu = _mm_set1_pd(u);
+    *o12 = _mm_sub_pd(_mm_loadu_pd(c + 1), _mm_mul_pd(l12, vu));
+    *o34 = _mm_sub_pd(_mm_loadu_pd(c + 3), _mm_mul_pd(l34, vu));
+    *o5 = c[5] - l5 * u;
+    _mm_storeu_pd(c + 1, *o12);
+    _mm_storeu_pd(c + 3, *o34);
+    c[5] = *o5;
+    return 1;
 }
 #endif
 
@@ -60,6 +46,12 @@ int saw_band_factor(int n, int kl, int ku, double *ab, int ldab, int *ipiv)
 {
     const int kv = kl + ku;
     int info = 0, ju = 0;
+#if defined(__SSE2__)
+    /* the previous column's update of this one, rows j + 1 .. j + 5, when carry */
+    int carry = 0;
+    __m128d c12 = _mm_setzero_pd(), c34 = _mm_setzero_pd();
+    double c5 = 0.0;
+#endif
     /* the storage dgbtrf expects: kl rows of fill-in above the kl + ku + 1 of the band */
     assert(n >= 0 && kl >= 0 && ku >= 0 && ldab >= 2 * kl + ku + 1 && ab && ipiv);
     /* The fill-in rows of the first columns start out zero (dgbtf2's set-up). */
@@ -67,10 +59,107 @@ int saw_band_factor(int n, int kl, int ku, double *ab, int ldab, int *ipiv)
         for (int r = kv - j; r < kl; r++)
             ab[(size_t)r + (size_t)j * (size_t)ldab] = 0.0;
     for (int j = 0; j < n; j++) {
-        if (j + kv < n) /* fill-in rows of the column entering the band */
-            for (int r = 0; r < kl; r++)
-                ab[(size_t)r + (size_t)(j + kv) * (size_t)ldab] = 0.0;
+        if (j + kv < n) { /* fill-in rows of the column entering the band */
+            double *f = ab + (size_t)(j + kv) * (size_t)ldab;
+#if defined(__SSE2__)
+            /* (as stores, not the call to memset the loop becomes: that call would make
+             * the column carried in registers below be saved and reloaded around it) */
+            if (kl == 5) {
+                _mm_storeu_pd(f, _mm_setzero_pd());
+                _mm_storeu_pd(f + 2, _mm_setzero_pd());
+                f[4] = 0.0;
+            } else
+#endif
+                for (int r = 0; r < kl; r++)
+                    f[r] = 0.0;
+        }
         const int km = kl < n - 1 - j ? kl : n - 1 - j;
+#if defined(__SSE2__)
+        if (km == 5) {
+            /* Five multipliers, in SSE2 registers. The column's rows j .. j + 4 were the
+             * last thing the previous column's update wrote; when that update was made
+             * here, they are taken from its registers (carry) rather than reloaded: the
+             * reload waited on those stores, and its pairs straddle them, which the
+             * store-to-load forwarding does not serve. Row j + 5 the previous column did
+             * not reach. Pivot search, interchange, scaling and updates are the generic
+             * loop's, element by element and in the same order: the same bits. */
+            double *a = &AB(j, j);
+            double x0;
+            __m128d x12, x34;
+            if (carry) {
+                x0 = _mm_cvtsd_f64(c12);
+                x12 = _mm_shuffle_pd(c12, c34, 1);
+                x34 = _mm_shuffle_pd(c34, _mm_set_sd(c5), 1);
+            } else {
+                x0 = a[0];
+                x12 = _mm_loadu_pd(a + 1);
+                x34 = _mm_loadu_pd(a + 3);
+            }
+            carry = 0;
+            const double x5 = a[5];
+            const double x1 = _mm_cvtsd_f64(x12), x2 = _mm_cvtsd_f64(_mm_unpackhi_pd(x12, x12));
+            const double x3 = _mm_cvtsd_f64(x34), x4 = _mm_cvtsd_f64(_mm_unpackhi_pd(x34, x34));
+            int p = 0;
+            double amax = fabs(x0), pv = x0;
+#define PIVOT_CANDIDATE(k, x)                                                                      \
+    if (fabs(x) > amax)                                                                            \
+    amax = fabs(x), p = k, pv = x
+            PIVOT_CANDIDATE(1, x1);
+            PIVOT_CANDIDATE(2, x2);
+            PIVOT_CANDIDATE(3, x3);
+            PIVOT_CANDIDATE(4, x4);
+            PIVOT_CANDIDATE(5, x5);
+#undef PIVOT_CANDIDATE
+            ipiv[j] = j + p;
+            if (pv == 0.0) {
+                if (!info)
+                    info = j + 1;
+                continue;
+            }
+            const int last = j + ku + p < n - 1 ? j + ku + p : n - 1;
+            if (last > ju)
+                ju = last;
+            __m128d m12 = x12, m34 = x34;
+            double m5 = x5;
+            if (p) {
+                a[p] = x0;
+                a[0] = pv;
+                const __m128d v0 = _mm_set_sd(x0);
+                if (p == 1)
+                    m12 = _mm_move_sd(x12, v0);
+                else if (p == 2)
+                    m12 = _mm_shuffle_pd(x12, v0, 0);
+                else if (p == 3)
+                    m34 = _mm_move_sd(x34, v0);
+                else if (p == 4)
+                    m34 = _mm_shuffle_pd(x34, v0, 0);
+                else
+                    m5 = x0;
+            }
+            const double r = 1.0 / pv;
+            const __m128d vr = _mm_set1_pd(r);
+            const __m128d l12 = _mm_mul_pd(m12, vr);
+            const __m128d l34 = _mm_mul_pd(m34, vr);
+            const double l5 = m5 * r;
+            _mm_storeu_pd(a + 1, l12);
+            _mm_storeu_pd(a + 3, l34);
+            a[5] = l5;
+            const int cs = ldab - 1, nc = ju - j;
+            double *c = a;
+            if (nc >= 1) {
+                c += cs;
+                carry = update_column5(c, p, l12, l34, l5, &c12, &c34, &c5);
+            }
+            for (int k = 2; k <= nc; k++) {
+                __m128d o12, o34;
+                double o5;
+                c += cs;
+                update_column5(c, p, l12, l34, l5, &o12, &o34, &o5);
+            }
+            continue;
+        }
+        carry = 0;
+#endif
         int p = 0;
         double amax = fabs(AB(j, j));
         for (int k = 1; k <= km; k++)
@@ -85,12 +174,6 @@ int saw_band_factor(int n, int kl, int ku, double *ab, int ldab, int *ipiv)
         const int last = j + ku + p < n - 1 ? j + ku + p : n - 1;
         if (last > ju)
             ju = last;
-#if defined(__SSE2__)
-        if (km == 5) {
-            factor_column5(&AB(j, j), ldab - 1, p, ju - j);
-            continue;
-        }
-#endif
         if (p)
             for (int c = j; c <= ju; c++) {
                 double t = AB(j + p, c);
