@@ -91,3 +91,42 @@ Test(band, exact_singularity_reported_like_lapack)
     int ip[10];
     cr_expect_eq(saw_band_factor(n, kl, ku, ab, ldab, ip), 3);
 }
+
+/* The tangent's shape with U(20, 20) = 0 exactly, as LAPACK finds it: (a) column 20 zero
+ * in the band (its updates are all skipped), (b) no subdiagonal in columns 0 .. 19 and column
+ * 20 zero from the diagonal down, so column 19's update of it is made and leaves zeros
+ * there; zeros above the diagonal skip other updates. The columns after the zero pivot are
+ * not taken from an update of the singular column. The factors must match LAPACK's to
+ * rounding, with the same pivots and info. */
+Test(band, tangent_shape_with_a_zero_pivot_and_skipped_updates)
+{
+    enum { n = 45, kl = 5, ku = 5, ldab = 2 * kl + ku + 1 };
+    for (unsigned long long s = 1; s <= 20; s++)
+        for (int shape = 0; shape < 2; shape++) {
+            double a[ldab * n], b[ldab * n];
+            int ip[n];
+            lapack_int jp[n];
+            random_band(n, kl, ku, shape || s % 2 == 0 ? 20.0 : 0.0, 500 + s, a, ldab);
+            for (int i = shape ? 20 : 20 - ku; i <= 20 + kl; i++)
+                a[(kl + ku + i - 20) + 20 * ldab] = 0.0;
+            for (int j = 0; shape && j < 20; j++)
+                for (int i = j + 1; i <= j + kl; i++)
+                    a[(kl + ku + i - j) + j * ldab] = 0.0;
+            for (int j = 1; !shape && j < n; j += 3) /* A(j - 1, j) = 0 */
+                a[(kl + ku - 1) + j * ldab] = 0.0;
+            memcpy(b, a, sizeof a);
+            int info = saw_band_factor(n, kl, ku, a, ldab, ip);
+            lapack_int linfo = LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, n, n, kl, ku, b, ldab, jp);
+            cr_assert_eq(info, (int)linfo, "seed %llu: info %d vs LAPACK %d", s, info, (int)linfo);
+            cr_assert_gt(info, 0);
+            for (int j = 0; j < n; j++)
+                cr_assert_eq(ip[j] + 1, (int)jp[j], "seed %llu: pivot of column %d", s, j);
+            double amax = 0, emax = 0;
+            for (int k = 0; k < ldab * n; k++) {
+                amax = fmax(amax, fabs(b[k]));
+                emax = fmax(emax, fabs(a[k] - b[k]));
+            }
+            cr_expect_leq(emax, 1e-13 * amax, "seed %llu shape %d: factors differ by %g (max %g)",
+                          s, shape, emax, amax);
+        }
+}
