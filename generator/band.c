@@ -213,8 +213,10 @@ static inline void sub_scaled(double *x, const double *a, double t, int len)
  * and divisions are independent, so they overlap in the pipeline rather than waiting on
  * one another (the division's latency dominated one right-hand side at a time). The
  * operations on each right-hand side, and their order, are dgbtrs' and dtbsv's. */
-void saw_band_solve(int n, int kl, int ku, int nrhs, const double *ab, int ldab, const int *ipiv,
-                    double *b, int ldb)
+/* (aligned: where it landed after the factor, its loops ran 15 % slower in the several
+ * right-hand sides' case, from placement alone) */
+__attribute__((aligned(64))) void saw_band_solve(int n, int kl, int ku, int nrhs, const double *ab,
+                                                 int ldab, const int *ipiv, double *b, int ldb)
 {
     const int kv = kl + ku;
     assert(n >= 0 && kl >= 0 && ku >= 0 && nrhs >= 0 && ldab >= 2 * kl + ku + 1 && ldb >= n);
