@@ -5,8 +5,10 @@
  * loads/tangent, and LU factorization + solves. Also: warm-started solves, the fixed-point
  * method, and the one-off cost of preparing a (tef, lef) pair (5 panel factorizations).
  * The medians are of solves with the solver's timing off (its clock reads are not part of a
- * solve); the split comes from a second pass with it on. Thread CPU time and wall time, best
- * of 3 passes (the machine is shared). The band LU is also timed on its own: factor and
+ * solve); the split comes from a second pass with it on. Wall medians per solve; CPU time per
+ * set of solves (a read of the thread CPU clock costs ~1.6 us on a virtual machine, a fifth
+ * of a solve: one read per set, divided by its solves), best of 3 passes (the machine is
+ * shared). The band LU is also timed on its own: factor and
  * solves of a 45-dof tangent-shaped band (docs/performance.md).
  */
 #include <math.h>
@@ -36,6 +38,47 @@ static int cmp(const void *a, const void *b)
 
 #define NPT 400
 
+/* The NPT benchmark points solved from rest, each followed (with_warm) by the point 2 m/s
+ * faster warm-started from it: the set's thread CPU time, with one clock read on each side. */
+static int point_set(saw_aero_solver *s, const double *tp, const double *lp, int with_warm,
+                     double *cpu_s, saw_error *err)
+{
+    const double a = bench_thread_cpu();
+    for (int k = 0; k < NPT; k++) {
+        saw_aero_point pt = {tp[k % 9],
+                             lp[k % 9],
+                             -4.0 + 14.0 * ((k * 7) % 40) / 39.0,
+                             20.0 + 80.0 * ((k * 13) % 50) / 49.0,
+                             0.0,
+                             0.0};
+        saw_aero_result r;
+        if (saw_aero_solve(s, &pt, NULL, &r, err))
+            return 1;
+        if (with_warm) {
+            pt.speed_m_s += 2.0;
+            if (saw_aero_solve(s, &pt, saw_aero_solver_state(s), &r, err))
+                return 1;
+        }
+    }
+    *cpu_s = bench_thread_cpu() - a;
+    return 0;
+}
+
+/* CPU per cold solve and per warm solve (the pair set less the cold set), best of 3. */
+static int cold_warm_cpu(saw_aero_solver *s, const double *tp, const double *lp, double *cold_s,
+                         double *warm_s, saw_error *err)
+{
+    *cold_s = *warm_s = INFINITY;
+    for (int pass = 0; pass < 3; pass++) {
+        double c, p;
+        if (point_set(s, tp, lp, 0, &c, err) || point_set(s, tp, lp, 1, &p, err))
+            return 1;
+        *cold_s = fmin(*cold_s, c / NPT);
+        *warm_s = fmin(*warm_s, (p - c) / NPT);
+    }
+    return 0;
+}
+
 /* The same cold and warm solves with the vortex-lattice wing loads (docs/theory.md §3.1):
  * medians of CPU time, best of 3; strip_warm_s for the ratio. */
 static int vlm_rows(saw_wing *w, const double *tp, const double *lp, double strip_warm_s)
@@ -53,42 +96,32 @@ static int vlm_rows(saw_wing *w, const double *tp, const double *lp, double stri
         return 1;
     }
     const double t_model = now() - t0;
-    static double cold[NPT], warm[NPT];
-    double best_cold = INFINITY, best_warm = INFINITY;
     long iters = 0, conv = 0;
-    for (int pass = 0; pass < 3; pass++) {
-        iters = conv = 0;
-        for (int k = 0; k < NPT; k++) {
-            saw_aero_point pt = {tp[k % 9],
-                                 lp[k % 9],
-                                 -4.0 + 14.0 * ((k * 7) % 40) / 39.0,
-                                 20.0 + 80.0 * ((k * 13) % 50) / 49.0,
-                                 0.0,
-                                 0.0};
-            saw_aero_result r;
-            double a = bench_thread_cpu();
-            if (saw_aero_solve(s, &pt, NULL, &r, &err)) {
-                fprintf(stderr, "bench_aero: vlm: %s\n", err.msg);
-                return 1;
-            }
-            cold[k] = bench_thread_cpu() - a;
-            if (r.status == SAW_AERO_CONVERGED) {
-                conv++;
-                iters += r.iterations;
-            }
-            pt.speed_m_s += 2.0;
-            a = bench_thread_cpu();
-            saw_aero_solve(s, &pt, saw_aero_solver_state(s), &r, &err);
-            warm[k] = bench_thread_cpu() - a;
+    for (int k = 0; k < NPT; k++) { /* the iteration count, untimed */
+        saw_aero_point pt = {tp[k % 9],
+                             lp[k % 9],
+                             -4.0 + 14.0 * ((k * 7) % 40) / 39.0,
+                             20.0 + 80.0 * ((k * 13) % 50) / 49.0,
+                             0.0,
+                             0.0};
+        saw_aero_result r;
+        if (saw_aero_solve(s, &pt, NULL, &r, &err)) {
+            fprintf(stderr, "bench_aero: vlm: %s\n", err.msg);
+            return 1;
         }
-        qsort(cold, NPT, sizeof *cold, cmp);
-        qsort(warm, NPT, sizeof *warm, cmp);
-        best_cold = fmin(best_cold, cold[NPT / 2]);
-        best_warm = fmin(best_warm, warm[NPT / 2]);
+        if (r.status == SAW_AERO_CONVERGED) {
+            conv++;
+            iters += r.iterations;
+        }
     }
-    printf("  vlm (%d sections, lattice %d x %d): model create %.1f ms; Newton cold median %.1f us "
-           "CPU (%.2f iterations; includes the base state at first use), warm %.1f us CPU = "
-           "%.2f x strip\n",
+    double best_cold, best_warm;
+    if (cold_warm_cpu(s, tp, lp, &best_cold, &best_warm, &err)) {
+        fprintf(stderr, "bench_aero: vlm: %s\n", err.msg);
+        return 1;
+    }
+    printf("  vlm (%d sections, lattice %d x %d): model create %.1f ms; Newton cold %.1f us CPU "
+           "(mean, best of 3; %.2f iterations; base states from the solver's cache), warm "
+           "%.1f us CPU = %.2f x strip\n",
            w->n_sections, w->n_sections * (w->vlm_strips ? w->vlm_strips : 4),
            w->vlm_chord_panels ? w->vlm_chord_panels : 6, 1e3 * t_model, 1e6 * best_cold,
            conv ? (double)iters / conv : 0.0, 1e6 * best_warm, best_warm / strip_warm_s);
@@ -126,8 +159,8 @@ int main(void)
     }
     const double t_prep = (now() - t0) / 8.0; /* (0,0) existed: 8 new pairs */
 
-    static double times[NPT], warm[NPT], ctimes[NPT], cwarm[NPT];
-    double best_cold = INFINITY, best_warm = INFINITY, best_ccold = INFINITY, best_cwarm = INFINITY;
+    static double times[NPT], warm[NPT];
+    double best_cold = INFINITY, best_warm = INFINITY, best_ccold, best_cwarm;
     long iters = 0, conv = 0;
     saw_aero_timing tm;
     for (int pass = 0; pass < 4; pass++) {
@@ -142,43 +175,42 @@ int main(void)
                                  0.0,
                                  0.0};
             saw_aero_result r;
-            double a = now(), ac = bench_thread_cpu();
+            double a = now();
             if (saw_aero_solve(s, &pt, NULL, &r, &err)) {
                 fprintf(stderr, "bench_aero: %s\n", err.msg);
                 return 1;
             }
             times[k] = now() - a;
-            ctimes[k] = bench_thread_cpu() - ac;
             if (r.status == SAW_AERO_CONVERGED) {
                 conv++;
                 iters += r.iterations;
             }
             /* warm start from the solution of a neighbouring speed */
             pt.speed_m_s += 2.0;
-            a = now(), ac = bench_thread_cpu();
+            a = now();
             saw_aero_solve(s, &pt, saw_aero_solver_state(s), &r, &err);
             warm[k] = now() - a;
-            cwarm[k] = bench_thread_cpu() - ac;
         }
         if (timed)
             break;
         qsort(times, NPT, sizeof *times, cmp);
         qsort(warm, NPT, sizeof *warm, cmp);
-        qsort(ctimes, NPT, sizeof *ctimes, cmp);
-        qsort(cwarm, NPT, sizeof *cwarm, cmp);
         best_cold = fmin(best_cold, times[NPT / 2]);
         best_warm = fmin(best_warm, warm[NPT / 2]);
-        best_ccold = fmin(best_ccold, ctimes[NPT / 2]);
-        best_cwarm = fmin(best_cwarm, cwarm[NPT / 2]);
     }
     saw_aero_solver_get_timing(s, &tm);
+    saw_aero_solver_set_timing(s, 0);
+    if (cold_warm_cpu(s, tp, lp, &best_ccold, &best_cwarm, &err)) {
+        fprintf(stderr, "bench_aero: %s\n", err.msg);
+        return 1;
+    }
     const double tot = tm.section_s + tm.assembly_s + tm.factor_s;
 
     /* Along speed lines as the sweep walks them: each line cold at 20 m/s, then every 2 m/s
      * to 100 warm-started from the previous speed's state (which the solver extrapolates
-     * along speed: saw/aero.h); median CPU time of the warm solves, best of 3. */
+     * along speed: saw/aero.h). CPU per warm solve: all lines' time less that of their
+     * first (cold) points solved on their own, over the warm solves; best of 3. */
     enum { LV = 41, LN = 9 * 5 };
-    static double tline[LN * (LV - 1)];
     double best_line = INFINITY;
     long line_it = 0, line_n = 0;
     {
@@ -187,28 +219,35 @@ int main(void)
         if (!prev)
             return 1;
         for (int pass = 0; pass < 3; pass++) {
-            int nt = 0;
             line_it = line_n = 0;
+            double a = bench_thread_cpu();
+            for (int l = 0; l < LN; l++) {
+                saw_aero_point pt = {tp[l % 9], lp[l % 9], -4.0 + 3.5 * (l / 9), 20.0, 0.0, 0.0};
+                saw_aero_result r;
+                if (saw_aero_solve(s, &pt, NULL, &r, &err)) {
+                    fprintf(stderr, "bench_aero: %s\n", err.msg);
+                    return 1;
+                }
+            }
+            const double t_first = bench_thread_cpu() - a;
+            a = bench_thread_cpu();
             for (int l = 0; l < LN; l++)
                 for (int iv = 0; iv < LV; iv++) {
                     saw_aero_point pt = {tp[l % 9],       lp[l % 9], -4.0 + 3.5 * (l / 9),
                                          20.0 + 2.0 * iv, 0.0,       0.0};
                     saw_aero_result r;
-                    double a = bench_thread_cpu();
                     if (saw_aero_solve(s, &pt, iv ? prev : NULL, &r, &err)) {
                         fprintf(stderr, "bench_aero: %s\n", err.msg);
                         return 1;
                     }
-                    const double t = bench_thread_cpu() - a;
                     memcpy(prev, saw_aero_solver_state(s), (size_t)nd * sizeof *prev);
                     if (iv) {
-                        tline[nt++] = t;
                         line_it += r.iterations;
                         line_n++;
                     }
                 }
-            qsort(tline, (size_t)nt, sizeof *tline, cmp);
-            best_line = fmin(best_line, tline[nt / 2]);
+            const double t_all = bench_thread_cpu() - a;
+            best_line = fmin(best_line, (t_all - t_first) / (double)line_n);
         }
         free(prev);
     }
@@ -282,15 +321,17 @@ int main(void)
     printf("  model create (beam + clean section)     %8.2f ms\n", 1e3 * t_model);
     printf("  prepare 8 (tef, lef) pairs, 5 sections each (OpenMP): %8.2f ms wall per pair\n",
            1e3 * t_prep);
-    printf("  Newton solve, cold start: median %7.1f us wall, %7.1f us CPU (best of 3), %ld/%d "
-           "converged, "
-           "%.2f iterations mean\n",
-           1e6 * best_cold, 1e6 * best_ccold, conv, NPT, conv ? (double)iters / conv : 0.0);
-    printf("  Newton solve, warm start: median %7.1f us wall, %7.1f us CPU (best of 3)  (target <= "
-           "8 us)\n",
+    printf(
+        "  Newton solve, cold start: median %7.1f us wall, %7.1f us CPU (mean, best of 3), %ld/%d "
+        "converged, "
+        "%.2f iterations mean\n",
+        1e6 * best_cold, 1e6 * best_ccold, conv, NPT, conv ? (double)iters / conv : 0.0);
+    printf("  Newton solve, warm start (a cold solve, then +2 m/s): median %7.1f us wall, %7.1f us "
+           "CPU "
+           "(mean, best of 3)\n",
            1e6 * best_warm, 1e6 * best_cwarm);
-    printf("  Newton solve along speed lines (sweep order, warm from the previous speed): median "
-           "%7.1f us CPU (best of 3), %.2f iterations mean\n",
+    printf("  Newton solve along speed lines (sweep order, warm from the previous speed): "
+           "%7.1f us CPU (mean, best of 3), %.2f iterations mean  (target <= 8 us)\n",
            1e6 * best_line, line_n ? (double)line_it / line_n : 0.0);
     printf("  cost split (timed pass, all %ld load evaluations, %ld LU): sections %.0f%%, assembly "
            "%.0f%%, "
@@ -308,8 +349,8 @@ int main(void)
     printf("  fixed point (eq. 3), cold start: median %7.1f us, %.1f iterations mean (%ld/%d "
            "converged)\n",
            1e6 * tfp[NPT / 2], fp_n ? (double)fp_it / fp_n : 0.0, fp_n, NPT);
-    printf("  => a 142k-point sweep: ~%.1f s of solves on one core (warm starts)\n",
-           142065.0 * best_cwarm);
+    printf("  => a 142k-point sweep: ~%.1f s of solves on one core (warm along speed lines)\n",
+           142065.0 * best_line);
     if (vlm_rows(w, tp, lp, best_cwarm))
         return 1;
     saw_aero_solver_free(sf);
