@@ -176,6 +176,16 @@ struct saw_table {
     int derive;
     double rho, S, b, Ixx;      /* [kg/m^3], [m^2], [m], [kg m^2] */
     double half_Ixx, nhalf_Ixx; /* Ixx / 2, -Ixx / 2 (see derive_columns) */
+    /* The vector locate (locate_affine), for tables whose four axes are all affine: every
+     * breakpoint v[k] == fma(k, h, v[0]) bit for bit and every cell the same reciprocal
+     * width. Per axis, in axis order, one 4-wide vector each. */
+    int affine;
+    double aff_lo[SAW_TABLE_NAXES], aff_hi[SAW_TABLE_NAXES]; /* first and last breakpoint */
+    double aff_inv_h[SAW_TABLE_NAXES];                       /* axis_info.inv_h */
+    double aff_h[SAW_TABLE_NAXES];                           /* step h of the check */
+    double aff_rinv[SAW_TABLE_NAXES];                        /* the one cell reciprocal */
+    double aff_last[SAW_TABLE_NAXES];                        /* last cell, ncell - 1 */
+    double aff_stride[SAW_TABLE_NAXES];                      /* node index per unit step */
 };
 
 /* node(it, il, ia, iv) = ((it*n_lef + il)*n_alpha + ia)*n_speed + iv */
@@ -1227,6 +1237,30 @@ static int index_axes(loader *L)
         t->ai[a] = (axis_info){vp, r, v[0], v[n - 1], t->inv_h[a], n, t->ncell[a], t->uniform[a]};
         r = vp + n + 1;
     }
+    /* Affine axes (see struct saw_table): the vector locate computes the nodes it compares
+     * against as fma(i, h, v[0]) instead of reading them, which gives the same bits only
+     * when every node is exactly that, hence the check node by node. */
+    t->affine = 1;
+    for (int a = 0; a < SAW_TABLE_NAXES; a++) {
+        const axis_info *ax = &t->ai[a];
+        const int n = ax->n;
+        int ok = n >= 2 && ax->uniform;
+        const double h = ok ? (ax->v[n - 1] - ax->v[0]) / (double)(n - 1) : 0.0;
+        for (int k = 0; ok && k < n; k++)
+            ok = fma((double)k, h, ax->v[0]) == ax->v[k];
+        for (int i = 0; ok && i < ax->ncell; i++)
+            ok = ax->rinv[i] == ax->rinv[0];
+        t->affine &= ok;
+        t->aff_lo[a] = ax->lo;
+        t->aff_hi[a] = ax->hi;
+        t->aff_inv_h[a] = ax->inv_h;
+        t->aff_h[a] = h;
+        t->aff_rinv[a] = ax->rinv[0];
+        t->aff_last[a] = (double)(ax->ncell - 1);
+    }
+    t->aff_stride[3] = 1.0;
+    for (int a = 2; a >= 0; a--)
+        t->aff_stride[a] = t->aff_stride[a + 1] * (double)t->n[a + 1];
     return SAW_OK;
 }
 
@@ -1956,10 +1990,22 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
 #else
 #define INTERP_ATTR
 #endif
-#define INTERP_BODY(KERNEL)                                                                        \
+#define INTERP_BODY(KERNEL, LOCATE)                                                                \
     double hi[4], lo[4], speed;                                                                    \
     int flags;                                                                                     \
-    long node = locate(t, c, x, out, hi, lo, &flags, &speed);                                      \
+    long node = LOCATE(t, c, x, out, hi, lo, &flags, &speed);                                      \
+    if (node < 0)                                                                                  \
+        return (int)node;                                                                          \
+    KERNEL(t->data + node * SAW_TABLE_NOUT, t->off, lo, hi, out, !t->derive);                      \
+    derive_columns(t, speed, out);                                                                 \
+    return finish(c, out, flags)
+
+/* The same with locate_affine, whose factors are vectors (SUM4 indexes either). */
+#define INTERP_BODY_AFFINE(KERNEL)                                                                 \
+    v4d hi, lo;                                                                                    \
+    double speed;                                                                                  \
+    int flags;                                                                                     \
+    long node = locate_affine(t, c, x, out, &hi, &lo, &flags, &speed);                             \
     if (node < 0)                                                                                  \
         return (int)node;                                                                          \
     KERNEL(t->data + node * SAW_TABLE_NOUT, t->off, lo, hi, out, !t->derive);                      \
@@ -1968,18 +2014,18 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
 
 /* Two queries, the second sharing the first one's alpha and speed when it can (the same
  * values and refusal policy, the first one not refused); the pair columns only. */
-#define INTERP_PAIR_BODY(KERNEL)                                                                   \
+#define INTERP_PAIR_BODY(KERNEL, LOCATE)                                                           \
     double hi0[4], hi1[4], lo0[4], lo1[4], sp;                                                     \
     const double *lo1p = lo1;                                                                      \
     int f0, f1;                                                                                    \
-    long n0 = locate(t, c[0], x[0], out[0], hi0, lo0, &f0, &sp);                                   \
+    long n0 = LOCATE(t, c[0], x[0], out[0], hi0, lo0, &f0, &sp);                                   \
     long n1;                                                                                       \
     if (n0 >= 0 && c[0]->refuse == c[1]->refuse &&                                                 \
         !memcmp(&x[0][SAW_AX_ALPHA], &x[1][SAW_AX_ALPHA], 2 * sizeof(double))) {                   \
         n1 = locate_second(t, c[1], x[1], out[1], hi1, &f1, c[0], f0);                             \
         lo1p = lo0;                                                                                \
     } else {                                                                                       \
-        n1 = locate(t, c[1], x[1], out[1], hi1, lo1, &f1, &sp);                                    \
+        n1 = LOCATE(t, c[1], x[1], out[1], hi1, lo1, &f1, &sp);                                    \
     }                                                                                              \
     if (n0 >= 0)                                                                                   \
         KERNEL(t->pair_data + n0 * SAW_TABLE_NPAIR, t->pair_off, lo0, hi0, out[0]);                \
@@ -1988,45 +2034,142 @@ static inline __attribute__((always_inline)) int finish(saw_table_cursor *c, con
     rc[0] = n0 >= 0 ? finish(c[0], out[0], f0) : (int)n0;                                          \
     rc[1] = n1 >= 0 ? finish(c[1], out[1], f1) : (int)n1
 
+/* The same with locate_affine (vector factors). */
+#define INTERP_PAIR_BODY_AFFINE(KERNEL)                                                            \
+    v4d hi0, hi1, lo0, lo1;                                                                        \
+    double sp;                                                                                     \
+    int f0, f1;                                                                                    \
+    long n0 = locate_affine(t, c[0], x[0], out[0], &hi0, &lo0, &f0, &sp);                          \
+    long n1;                                                                                       \
+    if (n0 >= 0 && c[0]->refuse == c[1]->refuse &&                                                 \
+        !memcmp(&x[0][SAW_AX_ALPHA], &x[1][SAW_AX_ALPHA], 2 * sizeof(double))) {                   \
+        double h4[4] = {0};                                                                        \
+        n1 = locate_second(t, c[1], x[1], out[1], h4, &f1, c[0], f0);                              \
+        hi1 = (v4d){h4[0], h4[1], h4[2], h4[3]};                                                   \
+        lo1 = lo0;                                                                                 \
+    } else {                                                                                       \
+        n1 = locate_affine(t, c[1], x[1], out[1], &hi1, &lo1, &f1, &sp);                           \
+    }                                                                                              \
+    if (n0 >= 0)                                                                                   \
+        KERNEL(t->pair_data + n0 * SAW_TABLE_NPAIR, t->pair_off, lo0, hi0, out[0]);                \
+    if (n1 >= 0)                                                                                   \
+        KERNEL(t->pair_data + n1 * SAW_TABLE_NPAIR, t->pair_off, lo1, hi1, out[1]);                \
+    rc[0] = n0 >= 0 ? finish(c[0], out[0], f0) : (int)n0;                                          \
+    rc[1] = n1 >= 0 ? finish(c[1], out[1], f1) : (int)n1
+
 INTERP_ATTR static int interp_generic(const saw_table *t, saw_table_cursor *c, const double *x,
                                       double *out)
 {
-    INTERP_BODY(CORNER_SUM_2);
+    INTERP_BODY(CORNER_SUM_2, locate);
 }
 
 INTERP_ATTR static void interp_pair_generic(const saw_table *t, saw_table_cursor *const *c,
                                             const double (*x)[SAW_TABLE_NAXES],
                                             double (*out)[SAW_TABLE_NOUT], int *rc)
 {
-    INTERP_PAIR_BODY(CORNER_SUM_2_PAIR);
+    INTERP_PAIR_BODY(CORNER_SUM_2_PAIR, locate);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define SAW_TABLE_X86 1
+#include <immintrin.h>
+
+/* locate for tables with four affine axes (see struct saw_table), the four axes as one
+ * 4-wide vector: the range test is one pair of compares, and the bracket, its round-off
+ * correction and the fraction are the uniform bracket's and cell_fraction's operations
+ * lane by lane, with the nodes v[i], v[i+1] computed as fma(i, h, v[0]) (the load checked
+ * that this is each node bit for bit) and the one cell reciprocal: the same cells, fractions
+ * and weights as locate, in about half its instructions (the brackets were a third of a
+ * query). Any query outside the grid, NaN included, and any other table take locate. */
+static inline __attribute__((always_inline, target("avx2,fma"))) long
+locate_affine(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
+              double out[SAW_TABLE_NOUT], v4d *hi, v4d *lo, int *flags, double *speed)
+{
+    /* Four scalar loads, not one vector load: see INTERP_ATTR on store forwarding. */
+    const __m256d xv = _mm256_set_pd(x[3], x[2], x[1], x[0]);
+    const __m256d vlo = _mm256_loadu_pd(t->aff_lo);
+    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(xv, vlo, _CMP_GE_OQ),
+                                     _mm256_cmp_pd(xv, _mm256_loadu_pd(t->aff_hi), _CMP_LE_OQ));
+    if (__builtin_expect(!t->affine || _mm256_movemask_pd(in) != 0xF, 0)) {
+        double h4[4] = {0}, l4[4] = {0}; /* a refused query leaves them unset */
+        const long node = locate(t, c, x, out, h4, l4, flags, speed);
+        *hi = (v4d){h4[0], h4[1], h4[2], h4[3]};
+        *lo = (v4d){l4[0], l4[1], l4[2], l4[3]};
+        return node;
+    }
+    *flags = 0;
+    const __m256d h = _mm256_loadu_pd(t->aff_h), last = _mm256_loadu_pd(t->aff_last);
+    const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+    /* i = (int)((x - lo) * inv_h), at most the last cell (x >= lo: truncation) */
+    __m256d fi = _mm256_mul_pd(_mm256_sub_pd(xv, vlo), _mm256_loadu_pd(t->aff_inv_h));
+    fi = _mm256_min_pd(_mm256_round_pd(fi, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC), last);
+    /* One step down if x < v[i] and i > 0, else one up if x >= v[i+1] and i is not last:
+     * behind a branch (round-off rarely needs it; never with a step and reciprocal exact in
+     * binary), so the cell index and the corner addresses do not wait for the compares. */
+    const __m256d vi = _mm256_fmadd_pd(fi, h, vlo);
+    const __m256d fu = _mm256_add_pd(fi, one);
+    const __m256d vu = _mm256_fmadd_pd(fu, h, vlo);
+    const __m256d dn =
+        _mm256_and_pd(_mm256_cmp_pd(xv, vi, _CMP_LT_OQ), _mm256_cmp_pd(fi, zero, _CMP_GT_OQ));
+    const __m256d up =
+        _mm256_and_pd(_mm256_cmp_pd(xv, vu, _CMP_GE_OQ), _mm256_cmp_pd(fi, last, _CMP_LT_OQ));
+    __m256d vc = vi, vc1 = vu;
+    if (__builtin_expect(_mm256_movemask_pd(_mm256_or_pd(dn, up)) != 0, 0)) {
+        const __m256d fd = _mm256_sub_pd(fi, one);
+        const __m256d vd = _mm256_fmadd_pd(fd, h, vlo);
+        const __m256d vu2 = _mm256_fmadd_pd(_mm256_add_pd(fu, one), h, vlo);
+        fi = _mm256_blendv_pd(_mm256_blendv_pd(fi, fu, up), fd, dn);
+        vc = _mm256_blendv_pd(_mm256_blendv_pd(vi, vu, up), vd, dn);
+        vc1 = _mm256_blendv_pd(_mm256_blendv_pd(vu, vu2, up), vi, dn);
+    }
+    /* cell_fraction: t = (x - v[i]) rinv, 1 exactly at the upper node */
+    const __m256d tv =
+        _mm256_blendv_pd(_mm256_mul_pd(_mm256_sub_pd(xv, vc), _mm256_loadu_pd(t->aff_rinv)), one,
+                         _mm256_cmp_pd(xv, vc1, _CMP_EQ_OQ));
+    _mm_storeu_si128((__m128i *)c->cell, _mm256_cvttpd_epi32(fi));
+    c->queries++;
+    *speed = x[SAW_AX_SPEED];
+    /* The weight factors as locate forms them: hi = (u0 u1, u0 t1, t0 u1, t0 t1) and lo the
+     * same of axes 2 and 3, u = 1 - t. */
+    const __m256d u = _mm256_sub_pd(one, tv);
+    const __m256d p = _mm256_unpacklo_pd(u, tv); /* u0 t0 u2 t2 */
+    const __m256d q = _mm256_unpackhi_pd(u, tv); /* u1 t1 u3 t3 */
+    /* Returned as vectors, not stored: the corner sums broadcast them from registers. */
+    *hi = (v4d)_mm256_mul_pd(_mm256_permute4x64_pd(p, _MM_SHUFFLE(1, 1, 0, 0)),
+                             _mm256_permute4x64_pd(q, _MM_SHUFFLE(1, 0, 1, 0)));
+    *lo = (v4d)_mm256_mul_pd(_mm256_permute4x64_pd(p, _MM_SHUFFLE(3, 3, 2, 2)),
+                             _mm256_permute4x64_pd(q, _MM_SHUFFLE(3, 2, 3, 2)));
+    /* node index: sum of i times the strides, exact in double (below 2^53) */
+    const __m256d nd = _mm256_mul_pd(fi, _mm256_loadu_pd(t->aff_stride));
+    __m128d s = _mm_add_pd(_mm256_castpd256_pd128(nd), _mm256_extractf128_pd(nd, 1));
+    s = _mm_add_sd(s, _mm_unpackhi_pd(s, s));
+    return (long)_mm_cvttsd_si64(s);
+}
+
 INTERP_ATTR __attribute__((target("avx2,fma"))) static int
 interp_avx2(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
 {
-    INTERP_BODY(CORNER_SUM_4);
+    INTERP_BODY_AFFINE(CORNER_SUM_4);
 }
 
 INTERP_ATTR __attribute__((target("avx512f,fma"))) static int
 interp_avx512(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
 {
-    INTERP_BODY(CORNER_SUM_8);
+    INTERP_BODY_AFFINE(CORNER_SUM_8);
 }
 
 INTERP_ATTR __attribute__((target("avx2,fma"))) static void
 interp_pair_avx2(const saw_table *t, saw_table_cursor *const *c, const double (*x)[SAW_TABLE_NAXES],
                  double (*out)[SAW_TABLE_NOUT], int *rc)
 {
-    INTERP_PAIR_BODY(CORNER_SUM_4_PAIR);
+    INTERP_PAIR_BODY_AFFINE(CORNER_SUM_4_PAIR);
 }
 
 INTERP_ATTR __attribute__((target("avx512f,fma"))) static void
 interp_pair_avx512(const saw_table *t, saw_table_cursor *const *c,
                    const double (*x)[SAW_TABLE_NAXES], double (*out)[SAW_TABLE_NOUT], int *rc)
 {
-    INTERP_PAIR_BODY(CORNER_SUM_8_PAIR);
+    INTERP_PAIR_BODY_AFFINE(CORNER_SUM_8_PAIR);
 }
 #endif
 
