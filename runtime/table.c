@@ -185,7 +185,7 @@ struct saw_table {
     double aff_h[SAW_TABLE_NAXES];                           /* step h of the check */
     double aff_rinv[SAW_TABLE_NAXES];                        /* the one cell reciprocal */
     double aff_last[SAW_TABLE_NAXES];                        /* last cell, ncell - 1 */
-    double aff_stride[SAW_TABLE_NAXES];                      /* node index per unit step */
+    int32_t aff_stride[SAW_TABLE_NAXES];                     /* node index per unit step */
 };
 
 /* node(it, il, ia, iv) = ((it*n_lef + il)*n_alpha + ia)*n_speed + iv */
@@ -1258,9 +1258,14 @@ static int index_axes(loader *L)
         t->aff_rinv[a] = ax->rinv[0];
         t->aff_last[a] = (double)(ax->ncell - 1);
     }
-    t->aff_stride[3] = 1.0;
+    /* node indices in 32-bit lanes */
+    double nodes = 1.0;
+    for (int a = 0; a < SAW_TABLE_NAXES; a++)
+        nodes *= (double)t->n[a];
+    t->affine &= nodes <= (double)INT32_MAX;
+    t->aff_stride[3] = 1;
     for (int a = 2; a >= 0; a--)
-        t->aff_stride[a] = t->aff_stride[a + 1] * (double)t->n[a + 1];
+        t->aff_stride[a] = t->affine ? t->aff_stride[a + 1] * t->n[a + 1] : 0;
     return SAW_OK;
 }
 
@@ -2126,7 +2131,8 @@ locate_affine(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_
     const __m256d tv =
         _mm256_blendv_pd(_mm256_mul_pd(_mm256_sub_pd(xv, vc), _mm256_loadu_pd(t->aff_rinv)), one,
                          _mm256_cmp_pd(xv, vc1, _CMP_EQ_OQ));
-    _mm_storeu_si128((__m128i *)c->cell, _mm256_cvttpd_epi32(fi));
+    const __m128i ci = _mm256_cvttpd_epi32(fi);
+    _mm_storeu_si128((__m128i *)c->cell, ci);
     c->queries++;
     *speed = x[SAW_AX_SPEED];
     /* The weight factors as locate forms them: hi = (u0 u1, u0 t1, t0 u1, t0 t1) and lo the
@@ -2139,11 +2145,11 @@ locate_affine(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_
                              _mm256_permute4x64_pd(q, _MM_SHUFFLE(1, 0, 1, 0)));
     *lo = (v4d)_mm256_mul_pd(_mm256_permute4x64_pd(p, _MM_SHUFFLE(3, 3, 2, 2)),
                              _mm256_permute4x64_pd(q, _MM_SHUFFLE(3, 2, 3, 2)));
-    /* node index: sum of i times the strides, exact in double (below 2^53) */
-    const __m256d nd = _mm256_mul_pd(fi, _mm256_loadu_pd(t->aff_stride));
-    __m128d s = _mm_add_pd(_mm256_castpd256_pd128(nd), _mm256_extractf128_pd(nd, 1));
-    s = _mm_add_sd(s, _mm_unpackhi_pd(s, s));
-    return (long)_mm_cvttsd_si64(s);
+    /* node index: the cells times the strides, summed (below 2^31: checked at load) */
+    __m128i nd = _mm_mullo_epi32(ci, _mm_loadu_si128((const __m128i *)t->aff_stride));
+    nd = _mm_add_epi32(nd, _mm_shuffle_epi32(nd, _MM_SHUFFLE(1, 0, 3, 2)));
+    nd = _mm_add_epi32(nd, _mm_shuffle_epi32(nd, _MM_SHUFFLE(2, 3, 0, 1)));
+    return (long)_mm_cvtsi128_si32(nd);
 }
 
 INTERP_ATTR __attribute__((target("avx2,fma"))) static int
