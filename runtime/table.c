@@ -2155,7 +2155,10 @@ locate_affine(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_
 INTERP_ATTR __attribute__((target("avx2,fma"))) static int
 interp_avx2(const saw_table *t, saw_table_cursor *c, const double *x, double *out)
 {
-    INTERP_BODY_AFFINE(CORNER_SUM_4);
+    /* The scalar locate: measured with the vector one, this kernel was 5 % slower along a
+     * trajectory (28.9 against 27.6 ns) and 12 % in the same cell, though 15 % faster on
+     * random points; the AVX-512 instance gained on both. */
+    INTERP_BODY(CORNER_SUM_4, locate);
 }
 
 INTERP_ATTR __attribute__((target("avx512f,fma"))) static int
@@ -2168,7 +2171,7 @@ INTERP_ATTR __attribute__((target("avx2,fma"))) static void
 interp_pair_avx2(const saw_table *t, saw_table_cursor *const *c, const double (*x)[SAW_TABLE_NAXES],
                  double (*out)[SAW_TABLE_NOUT], int *rc)
 {
-    INTERP_PAIR_BODY_AFFINE(CORNER_SUM_4_PAIR);
+    INTERP_PAIR_BODY(CORNER_SUM_4_PAIR, locate);
 }
 
 INTERP_ATTR __attribute__((target("avx512f,fma"))) static void
