@@ -2084,8 +2084,9 @@ INTERP_ATTR static void interp_pair_generic(const saw_table *t, saw_table_cursor
  * correction and the fraction are the uniform bracket's and cell_fraction's operations
  * lane by lane, with the nodes v[i], v[i+1] computed as fma(i, h, v[0]) (the load checked
  * that this is each node bit for bit) and the one cell reciprocal: the same cells, fractions
- * and weights as locate, in about half its instructions (the brackets were a third of a
- * query). Any query outside the grid, NaN included, and any other table take locate. */
+ * and weights as locate, with no loads of nodes or reciprocals and no branch per axis.
+ * Any query outside the grid, NaN included, and any other table take locate. Used by the
+ * AVX-512 instance only (see interp_avx2). */
 static inline __attribute__((always_inline, target("avx2,fma"))) long
 locate_affine(const saw_table *t, saw_table_cursor *c, const double x[SAW_TABLE_NAXES],
               double out[SAW_TABLE_NOUT], v4d *hi, v4d *lo, int *flags, double *speed)
