@@ -89,10 +89,12 @@ typedef struct vlm_work {
     double *X;            /* A^-1 B, nd x ng by rows, padded: X[i np + f] */
     double *S;            /* E - C A^-1 B, LU-factored, ng x ng */
     int *piv;             /* its pivots */
-    double *BG;           /* circulation columns of the sensitivities, ng x 4 */
+    double *dc0V;         /* [s/m] d c0 / d V (the base state's own speed dependence) */
+    double *BG;           /* circulation columns of the sensitivities, ng x 5 */
     double *gGl, *gGM;    /* d lift / d G, d M / d G */
     double *dG_alpha;     /* d G / d alpha of the last solve */
-    double *cache;        /* base states: BASE_SLOTS x (3 key + 1 status + nd + 2 ng) */
+    double *dG_V;         /* d G / d V of the last solve (the base state keeps it) */
+    double *cache;        /* base states: BASE_SLOTS x (3 key + 1 status + nd + 3 ng) */
     unsigned long *stamp; /* last use of each slot */
     unsigned long clock;
 } vlm_work;
@@ -127,14 +129,19 @@ struct saw_aero_solver {
     double q_n;        /* [Pa] last normal dynamic pressure */
     double *ai;        /* [rad] induced angle per station (zero for strip theory) */
     vlm_work vw;       /* the coupled solve's arrays (vlm only) */
-    /* The last PRED_SLOTS converged solutions (strip theory, Newton) with their tangent along
-     * speed dd/dV = T^-1 dF/dV, a by-product of the sensitivities' solve: a warm start that
-     * is bitwise one of them is extrapolated along it (see solve_core). */
+    /* The last PRED_SLOTS converged solutions (Newton) with their tangent along speed
+     * dd/dV = T^-1 dF/dV, a by-product of the sensitivities' solve: a warm start that is
+     * bitwise one of them is extrapolated along it (see solve_core). With the lattice the
+     * unknowns are (d, G) and only the increments' solves are kept: a base state, solved
+     * from rest when its cache misses, must neither read nor replace them, or a line's
+     * start would depend on which base states the thread had already cached. */
     struct pred_slot {
         int used, curved;
         saw_aero_point pt;
-        double *d, *ddV, *c; /* nd each; c: the second-order term, when curved */
+        double *d, *ddV, *c; /* nd + ng each; c: the second-order term, when curved */
     } pred[PRED_SLOTS];
+    int keep_pred; /* this solve stores its solution in a slot (not a base state's) */
+    int try_pred;  /* its start d0 is the caller's, which may be a slot's solution */
     const struct pred_slot *from; /* the slot the current solve started from, or NULL */
     int pred_next;
 };
@@ -413,10 +420,10 @@ int saw_aero_model_prepare(saw_aero_model *m, int n, const double *tef_deg, cons
 static int vlm_work_alloc(vlm_work *w, size_t nd, size_t ng)
 {
     const size_t np = (ng + 3) / 4 * 4;
-    const size_t total = 2 * ng + ng + nd * np + ng * ng + 4 * ng + 2 * ng + ng;
+    const size_t total = 2 * ng + ng + nd * np + ng * ng + 5 * ng + 2 * ng + 2 * ng + ng;
     w->c0 = calloc(total, sizeof(double));
     w->piv = calloc(ng, sizeof *w->piv);
-    w->cache = malloc((size_t)BASE_SLOTS * (4 + nd + 2 * ng) * sizeof(double));
+    w->cache = malloc((size_t)BASE_SLOTS * (4 + nd + 3 * ng) * sizeof(double));
     w->stamp = calloc(BASE_SLOTS, sizeof *w->stamp);
     if (!w->c0 || !w->piv || !w->cache || !w->stamp)
         return SAW_E_NOMEM;
@@ -425,14 +432,16 @@ static int vlm_work_alloc(vlm_work *w, size_t nd, size_t ng)
     w->RG = p, p += ng;
     w->X = p, p += nd * np;
     w->S = p, p += ng * ng;
-    w->BG = p, p += 4 * ng;
+    w->BG = p, p += 5 * ng;
     w->gGl = p, p += ng;
     w->gGM = p, p += ng;
     w->dG_alpha = p, p += ng;
+    w->dG_V = p, p += ng;
+    w->dc0V = p, p += ng;
     assert(p == w->c0 + total);
     /* an empty slot: a NaN key matches no point */
     for (size_t i = 0; i < BASE_SLOTS; i++)
-        w->cache[i * (4 + nd + 2 * ng)] = NAN;
+        w->cache[i * (4 + nd + 3 * ng)] = NAN;
     return SAW_OK;
 }
 
@@ -468,7 +477,8 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     /* One block: d (nd + ng) F R dsave glift gM (5 nd) + T (band) + rhs (5 nd) + hist + 13
      * station arrays + the predictor's slots. */
     const size_t ng = (size_t)m->ng;
-    const size_t total = 6 * nd + ng + BAND_LD * nd + 5 * nd + nh + 13 * ns + 3 * PRED_SLOTS * nd;
+    const size_t total =
+        6 * nd + ng + BAND_LD * nd + 5 * nd + nh + 13 * ns + 3 * PRED_SLOTS * (nd + ng);
     s->d = calloc(total, sizeof(double));
     s->ipiv = calloc(nd, sizeof(int));
     s->sec = calloc(ns, sizeof *s->sec);
@@ -499,9 +509,9 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
     s->ca = p, p += ns;
     s->sa = p, p += ns;
     for (int k = 0; k < PRED_SLOTS; k++) {
-        s->pred[k].d = p, p += nd;
-        s->pred[k].ddV = p, p += nd;
-        s->pred[k].c = p, p += nd;
+        s->pred[k].d = p, p += nd + ng;
+        s->pred[k].ddV = p, p += nd + ng;
+        s->pred[k].c = p, p += nd + ng;
     }
     assert(p == s->d + total);
     if (ng > 0 && vlm_work_alloc(&s->vw, nd, ng) != SAW_OK) {
@@ -1062,10 +1072,15 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
         dcm[3] = s->cma[e] * da_dalpha;
         const double *fq = m->fq + 6 * e, *ft = m->ft + 6 * e;
         const int *gd = m->gd + 6 * e;
-        if (!ng) {
-            /* dF/dV at fixed d, the predictor's right-hand side: q_n ~ V^2, and the roll
-             * rate's and the gust's angles ~ 1/V */
-            const double da_dV = -cphi * (pt->p_rad_s * y + pt->wg_m_s) / (V * V * m->cosL);
+        {
+            /* dF/dV at fixed d (and G), the predictor's right-hand side: q_n ~ V^2, the roll
+             * rate's and the gust's angles ~ 1/V and, with the lattice, the base state's
+             * induction c0, which moves with the speed */
+            const double da_dV =
+                ng ? -cphi * ((pt->p_rad_s * y + pt->wg_m_s) / (V * V) + s->vw.dc0V[e]) / m->cosL
+                   : -cphi * (pt->p_rad_s * y + pt->wg_m_s) / (V * V * m->cosL);
+            if (ng)
+                BG[4 * (size_t)ng + e] = m->h[e] * s->cla[e] * da_dV;
             const double N = qn * cn * s->cl[e], t = qn * cn * cn * s->cm[e];
             const double dNV = 2.0 * N / V + qn * cn * s->cla[e] * da_dV;
             const double dtV = 2.0 * t / V + qn * cn * cn * s->cma[e] * da_dV;
@@ -1093,15 +1108,22 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
         }
     }
     if (ng) {
-        coupled_solve(s, B, BG, 4);
+        coupled_solve(s, B, BG, 5);
         output_gradient_G(s);
         memcpy(s->vw.dG_alpha, BG + 3 * (size_t)ng, (size_t)ng * sizeof(double));
+        memcpy(s->vw.dG_V, BG + 4 * (size_t)ng, (size_t)ng * sizeof(double));
     } else {
         lu_solve(s, B, 5);
+    }
+    if (s->keep_pred) {
         /* the solution and its tangent along speed, for a warm start from it */
         struct pred_slot *ps = &s->pred[s->pred_next];
         const struct pred_slot *from = s->from;
-        const double *dv = B + 4 * (size_t)nd;
+        const int nx = nd + ng;
+        double *dv = ps->ddV; /* (dd/dV, dG/dV); from may be ps, whose ddV is not read */
+        memcpy(dv, B + 4 * (size_t)nd, (size_t)nd * sizeof(double));
+        if (ng)
+            memcpy(dv + nd, BG + 4 * (size_t)ng, (size_t)ng * sizeof(double));
         s->pred_next = (s->pred_next + 1) % PRED_SLOTS;
         /* Started from an earlier solution d1 at V1 of the same line: the quadratic through
          * it that has this solution's value and slope, d + dv h + c h^2 with
@@ -1109,13 +1131,12 @@ static void sensitivities(saw_aero_solver *s, const saw_aero_point *pt, saw_aero
         ps->curved = from != NULL;
         if (from) {
             const double h1 = pt->speed_m_s - from->pt.speed_m_s, r = 1.0 / (h1 * h1);
-            for (int i = 0; i < nd; i++)
+            for (int i = 0; i < nx; i++)
                 ps->c[i] = (from->d[i] - s->d[i] + dv[i] * h1) * r;
         }
         ps->used = 1;
         ps->pt = *pt;
-        memcpy(ps->d, s->d, (size_t)nd * sizeof(double));
-        memcpy(ps->ddV, dv, (size_t)nd * sizeof(double));
+        memcpy(ps->d, s->d, (size_t)nx * sizeof(double));
     }
     double dl[4], dM[4];
     for (int x = 0; x < 4; x++) {
@@ -1156,12 +1177,12 @@ static int solve_core(saw_aero_solver *s, const saw_aero_point *pt, const double
     s->q_n = 0.5 * w->rho_kg_m3 * V * V * m->cosL * m->cosL;
     const struct pred_slot *ps = NULL;
     s->from = NULL;
-    if (d0 && !ng && w->method != SAW_METHOD_FIXED_POINT)
+    if (d0 && s->try_pred && w->method != SAW_METHOD_FIXED_POINT)
         for (int k = 0; k < PRED_SLOTS && !ps; k++) {
             const struct pred_slot *q = &s->pred[k];
             if (q->used && q->pt.tef_deg == pt->tef_deg && q->pt.lef_deg == pt->lef_deg &&
                 q->pt.alpha_deg == pt->alpha_deg && q->pt.p_rad_s == pt->p_rad_s &&
-                q->pt.wg_m_s == pt->wg_m_s && memcmp(q->d, d0, (size_t)nd * sizeof(double)) == 0)
+                q->pt.wg_m_s == pt->wg_m_s && memcmp(q->d, d0, (size_t)nx * sizeof(double)) == 0)
                 ps = q;
         }
     if (ps) {
@@ -1181,14 +1202,25 @@ static int solve_core(saw_aero_solver *s, const saw_aero_point *pt, const double
         }
         if (!(smax <= 0.5 * dmax))
             ps = NULL;
+        /* the circulations (vlm) under the same limit, on their own scale */
+        if (ps && ng) {
+            dmax = smax = 0.0;
+            for (int i = nd; i < nx; i++) {
+                const double ad = fabs(d0[i]), as = fabs((ps->ddV[i] + ps->c[i] * c) * dV);
+                dmax = ad > dmax ? ad : dmax;
+                smax = as > smax ? as : smax;
+            }
+            if (!(smax <= 0.5 * dmax))
+                ps = NULL;
+        }
     }
     if (ps) {
         const double dV = V - ps->pt.speed_m_s;
         if (ps->curved)
-            for (int i = 0; i < nd; i++)
+            for (int i = 0; i < nx; i++)
                 s->d[i] = d0[i] + (ps->ddV[i] + ps->c[i] * dV) * dV;
         else
-            for (int i = 0; i < nd; i++)
+            for (int i = 0; i < nx; i++)
                 s->d[i] = d0[i] + dV * ps->ddV[i];
         s->from = ps;
     } else if (d0)
@@ -1326,7 +1358,7 @@ static double *base_slot(saw_aero_solver *s, const double key[3], int *hit)
         hsh ^= hsh >> 31;
     }
     vlm_work *w = &s->vw;
-    const size_t stride = 4 + (size_t)s->ndof + 2 * (size_t)s->m->ng;
+    const size_t stride = 4 + (size_t)s->ndof + 3 * (size_t)s->m->ng;
     const size_t set = (size_t)(hsh % BASE_SETS) * BASE_WAYS;
     size_t victim = set;
     w->clock++;
@@ -1366,7 +1398,9 @@ static int base_state(saw_aero_solver *s, const saw_aero_point *pt, const double
     s->vw.DmT = s->m->lat.DsT;
     memset(s->vw.c0, 0, (size_t)ng * sizeof(double));
     memset(s->vw.dc0, 0, (size_t)ng * sizeof(double));
+    memset(s->vw.dc0V, 0, (size_t)ng * sizeof(double));
     saw_aero_result r0;
+    s->keep_pred = s->try_pred = 0;
     int rc = solve_core(s, &p0, NULL, &r0, err);
     if (rc != SAW_OK)
         return rc;
@@ -1374,11 +1408,14 @@ static int base_state(saw_aero_solver *s, const saw_aero_point *pt, const double
     sl[3] = r0.status;
     memcpy(sl + 4, s->d, (size_t)(nd + ng) * sizeof(double));
     memcpy(sl + 4 + nd + ng, s->vw.dG_alpha, (size_t)ng * sizeof(double));
+    memcpy(sl + 4 + nd + 2 * ng, s->vw.dG_V, (size_t)ng * sizeof(double));
     return SAW_OK;
 }
 
-/* Induction about the base state: alpha_i = Ds G0 + Da (G - G0) = Da G + (Ds - Da) G0. */
-static void set_increment_induction(saw_aero_solver *s, const double *G0, const double *dG0)
+/* Induction about the base state: alpha_i = Ds G0 + Da (G - G0) = Da G + (Ds - Da) G0;
+ * with its derivatives along alpha (dG0) and speed (dG0V). */
+static void set_increment_induction(saw_aero_solver *s, const double *G0, const double *dG0,
+                                    const double *dG0V)
 {
     const saw_aero_model *m = s->m;
     const int ng = m->ng;
@@ -1386,14 +1423,16 @@ static void set_increment_induction(saw_aero_solver *s, const double *G0, const 
     w->Dm = m->lat.Da;
     w->DmT = m->lat.DaT;
     for (int e = 0; e < ng; e++) {
-        double c = 0.0, dc = 0.0;
+        double c = 0.0, dc = 0.0, dcV = 0.0;
         for (int f = 0; f < ng; f++) {
             const double dd = m->lat.Ds[e + (size_t)f * ng] - m->lat.Da[e + (size_t)f * ng];
             c += dd * G0[f];
             dc += dd * dG0[f];
+            dcV += dd * dG0V[f];
         }
         w->c0[e] = c;
         w->dc0[e] = dc;
+        w->dc0V[e] = dcV;
     }
 }
 
@@ -1405,6 +1444,7 @@ int saw_aero_solve(saw_aero_solver *s, const saw_aero_point *pt, const double *d
     int rc = check_point(s->m, pt, err);
     if (rc != SAW_OK)
         return rc;
+    s->keep_pred = s->try_pred = 1;
     if (!s->m->ng)
         return solve_core(s, pt, d0, res, err);
     const double *slot;
@@ -1419,7 +1459,11 @@ int saw_aero_solve(saw_aero_solver *s, const saw_aero_point *pt, const double *d
         return SAW_OK;
     }
     const double *x0 = slot + 4; /* the base state: the start when no warm start is given */
-    set_increment_induction(s, x0 + s->ndof, x0 + s->ndof + s->m->ng);
+    const int ng = s->m->ng;
+    set_increment_induction(s, x0 + s->ndof, x0 + s->ndof + ng, x0 + s->ndof + 2 * ng);
+    /* the predictor reads only a start the caller gave (x0 is no slot's solution) */
+    s->keep_pred = 1;
+    s->try_pred = d0 != NULL;
     return solve_core(s, pt, d0 ? d0 : x0, res, err);
 }
 

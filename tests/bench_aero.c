@@ -79,9 +79,59 @@ static int cold_warm_cpu(saw_aero_solver *s, const double *tp, const double *lp,
     return 0;
 }
 
+/* Along speed lines as the sweep walks them: each line cold at 20 m/s, then every 2 m/s
+ * to 100 warm-started from the previous speed's state (which the solver extrapolates
+ * along speed: saw/aero.h). CPU per warm solve: all lines' time less that of their
+ * first (cold) points solved on their own, over the warm solves; best of 3. */
+static int along_lines(saw_aero_solver *s, const saw_aero_model *m, const double *tp,
+                       const double *lp, double *best_line, long *line_it, long *line_n,
+                       saw_error *err)
+{
+    enum { LV = 41, LN = 9 * 5 };
+    const int nd = saw_aero_model_ndof(m);
+    double *prev = malloc((size_t)nd * sizeof *prev);
+    if (!prev)
+        return 1;
+    *best_line = INFINITY;
+    for (int pass = 0; pass < 3; pass++) {
+        *line_it = *line_n = 0;
+        double a = bench_thread_cpu();
+        for (int l = 0; l < LN; l++) {
+            saw_aero_point pt = {tp[l % 9], lp[l % 9], -4.0 + 3.5 * (l / 9), 20.0, 0.0, 0.0};
+            saw_aero_result r;
+            if (saw_aero_solve(s, &pt, NULL, &r, err)) {
+                free(prev);
+                return 1;
+            }
+        }
+        const double t_first = bench_thread_cpu() - a;
+        a = bench_thread_cpu();
+        for (int l = 0; l < LN; l++)
+            for (int iv = 0; iv < LV; iv++) {
+                saw_aero_point pt = {tp[l % 9],       lp[l % 9], -4.0 + 3.5 * (l / 9),
+                                     20.0 + 2.0 * iv, 0.0,       0.0};
+                saw_aero_result r;
+                if (saw_aero_solve(s, &pt, iv ? prev : NULL, &r, err)) {
+                    free(prev);
+                    return 1;
+                }
+                memcpy(prev, saw_aero_solver_state(s), (size_t)nd * sizeof *prev);
+                if (iv) {
+                    *line_it += r.iterations;
+                    (*line_n)++;
+                }
+            }
+        const double t_all = bench_thread_cpu() - a;
+        *best_line = fmin(*best_line, (t_all - t_first) / (double)*line_n);
+    }
+    free(prev);
+    return 0;
+}
+
 /* The same cold and warm solves with the vortex-lattice wing loads (docs/theory.md §3.1):
- * medians of CPU time, best of 3; strip_warm_s for the ratio. */
-static int vlm_rows(saw_wing *w, const double *tp, const double *lp, double strip_warm_s)
+ * medians of CPU time, best of 3; strip_warm_s and strip_line_s for the ratios. */
+static int vlm_rows(saw_wing *w, const double *tp, const double *lp, double strip_warm_s,
+                    double strip_line_s)
 {
     saw_error err;
     const int method = w->method;
@@ -114,8 +164,10 @@ static int vlm_rows(saw_wing *w, const double *tp, const double *lp, double stri
             iters += r.iterations;
         }
     }
-    double best_cold, best_warm;
-    if (cold_warm_cpu(s, tp, lp, &best_cold, &best_warm, &err)) {
+    double best_cold, best_warm, best_line;
+    long line_it, line_n;
+    if (cold_warm_cpu(s, tp, lp, &best_cold, &best_warm, &err) ||
+        along_lines(s, m, tp, lp, &best_line, &line_it, &line_n, &err)) {
         fprintf(stderr, "bench_aero: vlm: %s\n", err.msg);
         return 1;
     }
@@ -125,6 +177,9 @@ static int vlm_rows(saw_wing *w, const double *tp, const double *lp, double stri
            w->n_sections, w->n_sections * (w->vlm_strips ? w->vlm_strips : 4),
            w->vlm_chord_panels ? w->vlm_chord_panels : 6, 1e3 * t_model, 1e6 * best_cold,
            conv ? (double)iters / conv : 0.0, 1e6 * best_warm, best_warm / strip_warm_s);
+    printf("  vlm along speed lines (sweep order, warm from the previous speed): %.1f us CPU "
+           "(mean, best of 3), %.2f iterations mean = %.2f x strip's\n",
+           1e6 * best_line, line_n ? (double)line_it / line_n : 0.0, best_line / strip_line_s);
     saw_aero_solver_free(s);
     saw_aero_model_free(m);
     w->aero_model = SAW_AERO_MODEL_STRIP;
@@ -206,50 +261,12 @@ int main(void)
     }
     const double tot = tm.section_s + tm.assembly_s + tm.factor_s;
 
-    /* Along speed lines as the sweep walks them: each line cold at 20 m/s, then every 2 m/s
-     * to 100 warm-started from the previous speed's state (which the solver extrapolates
-     * along speed: saw/aero.h). CPU per warm solve: all lines' time less that of their
-     * first (cold) points solved on their own, over the warm solves; best of 3. */
-    enum { LV = 41, LN = 9 * 5 };
-    double best_line = INFINITY;
-    long line_it = 0, line_n = 0;
-    {
-        const int nd = saw_aero_model_ndof(m);
-        double *prev = malloc((size_t)nd * sizeof *prev);
-        if (!prev)
-            return 1;
-        for (int pass = 0; pass < 3; pass++) {
-            line_it = line_n = 0;
-            double a = bench_thread_cpu();
-            for (int l = 0; l < LN; l++) {
-                saw_aero_point pt = {tp[l % 9], lp[l % 9], -4.0 + 3.5 * (l / 9), 20.0, 0.0, 0.0};
-                saw_aero_result r;
-                if (saw_aero_solve(s, &pt, NULL, &r, &err)) {
-                    fprintf(stderr, "bench_aero: %s\n", err.msg);
-                    return 1;
-                }
-            }
-            const double t_first = bench_thread_cpu() - a;
-            a = bench_thread_cpu();
-            for (int l = 0; l < LN; l++)
-                for (int iv = 0; iv < LV; iv++) {
-                    saw_aero_point pt = {tp[l % 9],       lp[l % 9], -4.0 + 3.5 * (l / 9),
-                                         20.0 + 2.0 * iv, 0.0,       0.0};
-                    saw_aero_result r;
-                    if (saw_aero_solve(s, &pt, iv ? prev : NULL, &r, &err)) {
-                        fprintf(stderr, "bench_aero: %s\n", err.msg);
-                        return 1;
-                    }
-                    memcpy(prev, saw_aero_solver_state(s), (size_t)nd * sizeof *prev);
-                    if (iv) {
-                        line_it += r.iterations;
-                        line_n++;
-                    }
-                }
-            const double t_all = bench_thread_cpu() - a;
-            best_line = fmin(best_line, (t_all - t_first) / (double)line_n);
-        }
-        free(prev);
+    /* Along speed lines as the sweep walks them (along_lines). */
+    double best_line;
+    long line_it, line_n;
+    if (along_lines(s, m, tp, lp, &best_line, &line_it, &line_n, &err)) {
+        fprintf(stderr, "bench_aero: %s\n", err.msg);
+        return 1;
     }
 
     /* The band LU alone, on a tangent-shaped band (45 dofs, 5 + 5 diagonals, diagonally
@@ -351,7 +368,7 @@ int main(void)
            1e6 * tfp[NPT / 2], fp_n ? (double)fp_it / fp_n : 0.0, fp_n, NPT);
     printf("  => a 142k-point sweep: ~%.1f s of solves on one core (warm along speed lines)\n",
            142065.0 * best_line);
-    if (vlm_rows(w, tp, lp, best_cwarm))
+    if (vlm_rows(w, tp, lp, best_cwarm, best_line))
         return 1;
     saw_aero_solver_free(sf);
     saw_aero_model_free(mf);

@@ -95,13 +95,16 @@ int saw_aero_solver_create(saw_aero_solver **out, const saw_aero_model *m, saw_e
 void saw_aero_solver_free(saw_aero_solver *s); /* NULL-safe */
 
 /* Solve one point. d0 (length ndof, may be NULL) is a warm start. When d0 is bitwise one
- * of the solver's last two converged solutions (strip theory, Newton) at the same tef, lef,
- * alpha, p and wg, the solve starts from its extrapolation to this speed along the
- * solution's tangent dd/dV (and, when that solution was itself reached this way, along the
- * quadratic through the previous one): walking a speed line, most points then converge in
- * one Newton step. The start depends only on d0 and on that stored solution, so a speed line
- * walked in order gives the same bits whether or not one other solve comes between two of
- * its points (the table sweep and its direct check). Non-convergence,
+ * of the solver's last two converged solutions (Newton) at the same tef, lef, alpha, p and
+ * wg, the solve starts from its extrapolation to this speed along the solution's tangent
+ * dd/dV (and, when that solution was itself reached this way, along the quadratic through
+ * the previous one): walking a speed line, most points then converge in one Newton step.
+ * With the vortex lattice d0 holds the beam dofs and the circulations, both extrapolated
+ * (the tangent includes the speed dependence of the symmetric base state, which is still
+ * solved from rest and is never one of those solutions). The start depends only on d0 and
+ * on that stored solution, so a speed line walked in order gives the same bits whether or
+ * not one other solve comes between two of its points (the table sweep and its direct
+ * check), and whatever base states the solver had cached. Non-convergence,
  * divergence and stall are reported in res->status with SAW_OK returned; a negative
  * return is a real error: SAW_E_INVAL no solver, point or result; SAW_E_DOMAIN a point
  * value not finite, V <= 0, tef / lef outside the config's limits or |alpha| > 45 deg;
