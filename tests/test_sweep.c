@@ -363,8 +363,9 @@ Test(sweep, non_converged_points_recorded_not_fatal)
  * cyclic by line, by (tef, lef) pair, contiguous -- and every part's thread count gives, once
  * the parts' lines are put together, the whole sweep's bits; a part leaves the others' nodes
  * NaN with status -1, which the writer refuses; without its flutter stage the flutter is
- * unknown. */
-Test(sweep, parts_put_together_equal_the_whole_sweep)
+ * unknown. Nineteen sweeps: ~3 s natively, ~2 min under valgrind's memcheck (tools/valgrind.sh,
+ * two tests at a time), hence its own timeout. */
+Test(sweep, parts_put_together_equal_the_whole_sweep, .timeout = 400)
 {
     saw_wing w;
     load_wing(&w, SMALL, NULL, NULL);
