@@ -38,6 +38,19 @@ static int cmp(const void *a, const void *b)
 
 #define NPT 400
 
+/* Benchmark point k of NPT: a spread over alpha and speed, the (tef, lef) pair k % 9 of
+ * tp, lp (clean when they are NULL). */
+static saw_aero_point bench_point(const double *tp, const double *lp, int k)
+{
+    saw_aero_point pt = {tp ? tp[k % 9] : 0.0,
+                         lp ? lp[k % 9] : 0.0,
+                         -4.0 + 14.0 * ((k * 7) % 40) / 39.0,
+                         20.0 + 80.0 * ((k * 13) % 50) / 49.0,
+                         0.0,
+                         0.0};
+    return pt;
+}
+
 /* The NPT benchmark points solved from rest, each followed (with_warm) by the point 2 m/s
  * faster warm-started from it: the set's thread CPU time, with one clock read on each side. */
 static int point_set(saw_aero_solver *s, const double *tp, const double *lp, int with_warm,
@@ -45,12 +58,7 @@ static int point_set(saw_aero_solver *s, const double *tp, const double *lp, int
 {
     const double a = bench_thread_cpu();
     for (int k = 0; k < NPT; k++) {
-        saw_aero_point pt = {tp[k % 9],
-                             lp[k % 9],
-                             -4.0 + 14.0 * ((k * 7) % 40) / 39.0,
-                             20.0 + 80.0 * ((k * 13) % 50) / 49.0,
-                             0.0,
-                             0.0};
+        saw_aero_point pt = bench_point(tp, lp, k);
         saw_aero_result r;
         if (saw_aero_solve(s, &pt, NULL, &r, err))
             return 1;
@@ -148,12 +156,7 @@ static int vlm_rows(saw_wing *w, const double *tp, const double *lp, double stri
     const double t_model = now() - t0;
     long iters = 0, conv = 0;
     for (int k = 0; k < NPT; k++) { /* the iteration count, untimed */
-        saw_aero_point pt = {tp[k % 9],
-                             lp[k % 9],
-                             -4.0 + 14.0 * ((k * 7) % 40) / 39.0,
-                             20.0 + 80.0 * ((k * 13) % 50) / 49.0,
-                             0.0,
-                             0.0};
+        saw_aero_point pt = bench_point(tp, lp, k);
         saw_aero_result r;
         if (saw_aero_solve(s, &pt, NULL, &r, &err)) {
             fprintf(stderr, "bench_aero: vlm: %s\n", err.msg);
@@ -223,12 +226,7 @@ int main(void)
         saw_aero_solver_set_timing(s, timed);
         iters = conv = 0;
         for (int k = 0; k < NPT; k++) {
-            saw_aero_point pt = {tp[k % 9],
-                                 lp[k % 9],
-                                 -4.0 + 14.0 * ((k * 7) % 40) / 39.0,
-                                 20.0 + 80.0 * ((k * 13) % 50) / 49.0,
-                                 0.0,
-                                 0.0};
+            saw_aero_point pt = bench_point(tp, lp, k);
             saw_aero_result r;
             double a = now();
             if (saw_aero_solve(s, &pt, NULL, &r, &err)) {
@@ -318,8 +316,7 @@ int main(void)
     static double tfp[NPT];
     long fp_it = 0, fp_n = 0;
     for (int k = 0; k < NPT; k++) {
-        saw_aero_point pt = {
-            0, 0, -4.0 + 14.0 * ((k * 7) % 40) / 39.0, 20.0 + 80.0 * ((k * 13) % 50) / 49.0, 0, 0};
+        saw_aero_point pt = bench_point(NULL, NULL, k);
         saw_aero_result r;
         double a = now();
         saw_aero_solve(sf, &pt, NULL, &r, &err);
