@@ -364,8 +364,10 @@ Test(sweep, non_converged_points_recorded_not_fatal)
  * the parts' lines are put together, the whole sweep's bits; a part leaves the others' nodes
  * NaN with status -1, which the writer refuses; without its flutter stage the flutter is
  * unknown. Nineteen sweeps: ~3 s natively, ~2 min under valgrind's memcheck (tools/valgrind.sh,
- * two tests at a time), hence its own timeout. */
-Test(sweep, parts_put_together_equal_the_whole_sweep, .timeout = 400)
+ * two tests at a time), hence a suite of its own with a longer timeout (a test-level timeout
+ * under a suite's leaks an allocation inside Criterion, which make asan reports). */
+TestSuite(sweep_parts, .init = setup, .fini = teardown, .timeout = 400);
+Test(sweep_parts, parts_put_together_equal_the_whole_sweep)
 {
     saw_wing w;
     load_wing(&w, SMALL, NULL, NULL);
